@@ -20,7 +20,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use patwin::record::{
     CommandSample, ContactSample, JointsSample, PaSample, Poses, Recorder, RecorderConfig,
-    SceneEntity, SceneShape, TaskSample, Tick,
+    SceneEntity, SceneShape, TaskSample, Tick, Values,
 };
 
 const TS_NS: u64 = 100_000;
@@ -64,7 +64,7 @@ fn tick(i: u64, controlled: usize) -> Tick {
         let x = (t * (0.5 + k as f64 * 0.37) + j as f64 * 0.7).sin() * (1.0 + k as f64);
         x + 1e-7 * ((i as f64 * 12.9898 + (k * 7 + j) as f64 * 78.233).sin() * 43758.5453).fract()
     };
-    let a = |k: usize, n: usize| (0..n).map(|j| s(k, j)).collect::<Vec<f64>>();
+    let a = |k: usize, n: usize| (0..n).map(|j| s(k, j)).collect::<Values>();
     let c = controlled;
     Tick {
         time_ns: i * TS_NS,
@@ -89,10 +89,10 @@ fn tick(i: u64, controlled: usize) -> Tick {
         command: CommandSample {
             mode: "pvaf",
             position_periodic: a(14, c),
-            position_aperiodic: vec![0.0; c],
-            velocity_periodic: vec![0.0; c],
+            position_aperiodic: Values::from_elem(0.0, c),
+            velocity_periodic: Values::from_elem(0.0, c),
             velocity_aperiodic: a(17, c),
-            force_periodic: vec![0.0; c],
+            force_periodic: Values::from_elem(0.0, c),
             force_aperiodic: a(19, c),
             rho: 3.0,
         },

@@ -11,7 +11,7 @@ use foxglove::messages::{FrameTransforms, SceneUpdate};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use patwin::record::{
     CommandSample, ContactSample, JointsSample, PaSample, Poses, RecordError, Recorder,
-    RecorderConfig, SceneEntity, SceneShape, TaskSample, Tick, read_recording, read_series,
+    RecorderConfig, SceneEntity, SceneShape, TaskSample, Tick, Values, read_recording, read_series,
     summarize, topics,
 };
 
@@ -96,7 +96,7 @@ fn value(i: u64, signal: usize, j: usize) -> f64 {
     (t * (signal as f64 + 1.0) + j as f64).sin() * (10.0 + signal as f64)
 }
 
-fn arr(i: u64, signal: usize, n: usize) -> Vec<f64> {
+fn arr(i: u64, signal: usize, n: usize) -> Values {
     (0..n).map(|j| value(i, signal, j)).collect()
 }
 
@@ -339,7 +339,7 @@ fn two_seconds_at_10_khz_read_back_with_the_mcap_crate() {
         let col = pa.column(field).unwrap();
         assert_eq!(col.width, CONTROLLED.len());
         for i in [0, 1, 1234, TICKS - 1] {
-            assert_eq!(col.row(i as usize), arr(i, 5 + signal, 2), "{field} at {i}");
+            assert_eq!(col.row(i as usize), &arr(i, 5 + signal, 2)[..], "{field} at {i}");
         }
     }
     let joints = recording.table(topics::JOINTS).unwrap();
@@ -372,7 +372,7 @@ fn two_seconds_at_10_khz_read_back_with_the_mcap_crate() {
 
     let series = read_series(&path, topics::PA, "force_periodic").unwrap();
     assert_eq!(series.len(), TICKS as usize);
-    assert_eq!(series[100], (100 * TS_NS, arr(100, 12, 2)));
+    assert_eq!(series[100], (100 * TS_NS, arr(100, 12, 2).to_vec()));
     let err = read_series(&path, topics::PA, "nope")
         .unwrap_err()
         .to_string();

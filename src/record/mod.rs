@@ -35,7 +35,7 @@ pub use read::{
 };
 pub use tick::{
     CommandSample, ContactSample, JointsSample, PaSample, Poses, SceneEntity, SceneShape,
-    TaskSample, Tick,
+    TaskSample, Tick, Values,
 };
 
 use writer::{Cmd, Sink, WriterReport};
@@ -123,16 +123,23 @@ pub struct RecordStats {
     pub messages: u64,
     /// Ticks recorded.
     pub ticks: u64,
-    /// How often `push`/`update_scene` found the channel full and had to wait.
+    /// How often a batch of ticks (or a scene update) found the channel full and had to wait.
     pub waits: u64,
     /// File size (bytes).
     pub bytes: u64,
     pub path: PathBuf,
 }
 
+/// Ticks per batch sent to the recorder thread (6.4 ms of a 10 kHz run). Sending every tick
+/// alone cost the simulation thread about 5 µs per tick in channel wake-ups (the recorder thread
+/// keeps up, so it sleeps on an empty channel and every send has to wake it).
+pub const BATCH_TICKS: usize = 64;
+
 /// Writes one run to one MCAP file from a recorder thread. See the module docs.
 pub struct Recorder {
     tx: Option<Sender<Cmd>>,
+    /// Ticks not yet sent (fewer than [`BATCH_TICKS`]).
+    pending: Vec<Tick>,
     thread: Option<JoinHandle<Result<WriterReport, RecordError>>>,
     path: PathBuf,
     shape: Shape,
@@ -158,7 +165,9 @@ impl Recorder {
     /// `/robot_description` and `/scene` at t = 0, and starts the recorder thread.
     pub fn start(cfg: RecorderConfig) -> Result<Recorder, RecordError> {
         let sink = Sink::create(&cfg)?;
-        let (tx, rx) = crossbeam_channel::bounded(cfg.channel_capacity.max(1));
+        // The channel holds batches: `channel_capacity` ticks, rounded up to whole batches.
+        let batches = cfg.channel_capacity.max(1).div_ceil(BATCH_TICKS);
+        let (tx, rx) = crossbeam_channel::bounded(batches);
         let thread = std::thread::Builder::new()
             .name("patwin-recorder".into())
             .spawn(move || writer::run(sink, rx))
@@ -168,6 +177,7 @@ impl Recorder {
             })?;
         Ok(Recorder {
             tx: Some(tx),
+            pending: Vec::with_capacity(BATCH_TICKS),
             thread: Some(thread),
             path: cfg.path,
             shape: Shape {
@@ -193,16 +203,28 @@ impl Recorder {
         self.waits
     }
 
-    /// Hands one tick to the recorder thread. Waits while the channel is full (never drops).
+    /// Hands one tick to the recorder thread (in batches of [`BATCH_TICKS`]). Waits while the
+    /// channel is full (never drops).
     /// Errors: the tick's arrays do not match the configured joints/links, its time goes back,
     /// or the recorder thread has failed (e.g. disk full; the error names the file).
     pub fn push(&mut self, tick: Tick) -> Result<(), RecordError> {
         self.check(&tick)?;
-        let time_ns = tick.time_ns;
-        self.send(Cmd::Tick(tick))?;
-        self.last_time_ns = Some(time_ns);
+        self.last_time_ns = Some(tick.time_ns);
         self.ticks += 1;
+        self.pending.push(tick);
+        if self.pending.len() >= BATCH_TICKS {
+            self.flush()?;
+        }
         Ok(())
+    }
+
+    /// Sends the pending ticks now.
+    fn flush(&mut self) -> Result<(), RecordError> {
+        if self.pending.is_empty() {
+            return Ok(());
+        }
+        let batch = std::mem::replace(&mut self.pending, Vec::with_capacity(BATCH_TICKS));
+        self.send(Cmd::Ticks(batch))
     }
 
     /// Publishes `/scene` again if `entities` differ from the last published scene. Its log time
@@ -217,6 +239,7 @@ impl Recorder {
         }
         self.scene = entities.clone();
         let time_ns = time_ns.max(self.last_time_ns.unwrap_or(0));
+        self.flush()?;
         self.send(Cmd::Scene { time_ns, entities })
     }
 
@@ -395,6 +418,8 @@ impl Recorder {
     }
 
     fn close(&mut self) -> Result<RecordStats, RecordError> {
+        // What is pending goes first (an error here is the thread's, reported by the join).
+        let _ = self.flush();
         // Dropping the sender ends the recorder thread's loop; it then finalizes the file.
         self.tx = None;
         let report = self.join()?;

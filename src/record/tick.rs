@@ -1,34 +1,41 @@
 //! What one 10 kHz tick hands to the recorder: plain data, copied out of the loop.
+//!
+//! The per-joint arrays are [`Values`]: inline up to eight joints, so building a tick allocates
+//! nothing on the simulation thread and the recorder thread frees nothing (a per-tick `Vec`
+//! per field cost about 20 allocations per tick, freed on the other thread).
 
 use nalgebra::Isometry3;
+
+/// Per-joint values of one tick: inline (no heap) for arms of up to eight joints.
+pub type Values = smallvec::SmallVec<[f64; 8]>;
 
 /// Per-joint signals of the whole arm (URDF joint order), topic `/joints`.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct JointsSample {
     /// True joint angles (rad).
-    pub position: Vec<f64>,
+    pub position: Values,
     /// True joint velocities (rad/s).
-    pub velocity: Vec<f64>,
+    pub velocity: Values,
     /// Velocities the controller measured (pseudo-derivative of the encoder angle, rad/s).
-    pub velocity_measured: Vec<f64>,
+    pub velocity_measured: Values,
     /// Motor torque at the link Gr·Kt·I (N m).
-    pub torque: Vec<f64>,
+    pub torque: Values,
     /// Applied (saturated) current (A).
-    pub current: Vec<f64>,
+    pub current: Values,
 }
 
 /// P/A signals per controlled joint, topic `/pa` (joint space).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PaSample {
-    pub position: Vec<f64>,
-    pub position_periodic: Vec<f64>,
-    pub position_aperiodic: Vec<f64>,
-    pub velocity: Vec<f64>,
-    pub velocity_periodic: Vec<f64>,
-    pub velocity_aperiodic: Vec<f64>,
-    pub force: Vec<f64>,
-    pub force_periodic: Vec<f64>,
-    pub force_aperiodic: Vec<f64>,
+    pub position: Values,
+    pub position_periodic: Values,
+    pub position_aperiodic: Values,
+    pub velocity: Values,
+    pub velocity_periodic: Values,
+    pub velocity_aperiodic: Values,
+    pub force: Values,
+    pub force_periodic: Values,
+    pub force_aperiodic: Values,
 }
 
 /// Commands per controlled joint, topic `/command` (joint space; 0 where not applicable).
@@ -36,12 +43,12 @@ pub struct PaSample {
 pub struct CommandSample {
     /// "position" etc. during start-up, then the P/A type ("pvaf", ...).
     pub mode: &'static str,
-    pub position_periodic: Vec<f64>,
-    pub position_aperiodic: Vec<f64>,
-    pub velocity_periodic: Vec<f64>,
-    pub velocity_aperiodic: Vec<f64>,
-    pub force_periodic: Vec<f64>,
-    pub force_aperiodic: Vec<f64>,
+    pub position_periodic: Values,
+    pub position_aperiodic: Values,
+    pub velocity_periodic: Values,
+    pub velocity_aperiodic: Values,
+    pub force_periodic: Values,
+    pub force_aperiodic: Values,
     /// Separation frequency in use (rad/s).
     pub rho: f64,
 }

@@ -18,11 +18,11 @@ use super::schema::{
 use super::tick::{SceneEntity, Tick};
 use super::{RecordError, RecorderConfig, topics};
 
-/// What the simulation thread sends to the recorder thread. Ticks go by value: boxing them
-/// would cost an allocation per tick.
-#[allow(clippy::large_enum_variant)]
+/// What the simulation thread sends to the recorder thread. Ticks go in batches
+/// ([`super::BATCH_TICKS`]): one channel operation, and at most one wake-up of a waiting recorder
+/// thread, per batch instead of per tick.
 pub(crate) enum Cmd {
-    Tick(Tick),
+    Ticks(Vec<Tick>),
     Scene {
         time_ns: u64,
         entities: Vec<SceneEntity>,
@@ -62,12 +62,19 @@ pub(crate) struct Sink {
     channel_ids: [u16; N_CHANNELS],
     sequences: [u32; N_CHANNELS],
     buf: Vec<u8>,
-    joint_names: Vec<String>,
-    pa_joints: Vec<String>,
+    joints_msg: Joints,
+    pa_msg: Pa,
+    command_msg: Command,
     tf_layout: TfLayout,
     tf_msg: FrameTransforms,
     scene: Vec<SceneEntity>,
     messages: u64,
+}
+
+/// Replaces the contents of `dst` with `src`, keeping its allocation.
+fn refill(dst: &mut Vec<f64>, src: &[f64]) {
+    dst.clear();
+    dst.extend_from_slice(src);
 }
 
 /// An `mcap` error as text, with the underlying I/O error (the `mcap` message alone does not say
@@ -123,8 +130,15 @@ impl Sink {
             channel_ids: [0; N_CHANNELS],
             sequences: [0; N_CHANNELS],
             buf: Vec::with_capacity(4096),
-            joint_names: cfg.joint_names.clone(),
-            pa_joints: cfg.controlled_joints.clone(),
+            joints_msg: Joints {
+                name: cfg.joint_names.clone(),
+                ..Joints::default()
+            },
+            pa_msg: Pa {
+                joint: cfg.controlled_joints.clone(),
+                ..Pa::default()
+            },
+            command_msg: Command::default(),
             tf_layout,
             tf_msg,
             scene: Vec::new(),
@@ -214,74 +228,66 @@ impl Sink {
     }
 
     /// Writes the every-tick topics and, when the tick carries poses, `/tf`.
-    pub fn write_tick(&mut self, tick: Tick) -> Result<(), RecordError> {
-        let Tick {
-            time_ns: t,
-            joints,
-            pa,
-            command,
-            task,
-            contact,
-            poses,
-        } = tick;
-
-        // The name lists move into the message and back: no copy per tick.
-        let msg = Joints {
-            name: std::mem::take(&mut self.joint_names),
-            position: joints.position,
-            velocity: joints.velocity,
-            velocity_measured: joints.velocity_measured,
-            torque: joints.torque,
-            current: joints.current,
-        };
-        let result = self.write_msg(JOINTS, t, &msg);
-        self.joint_names = msg.name;
+    pub fn write_tick(&mut self, tick: &Tick) -> Result<(), RecordError> {
+        let t = tick.time_ns;
+        // The messages live in the sink and are refilled: no allocation per tick once their
+        // buffers have grown to the arm's width.
+        let mut joints = std::mem::take(&mut self.joints_msg);
+        let j = &tick.joints;
+        refill(&mut joints.position, &j.position);
+        refill(&mut joints.velocity, &j.velocity);
+        refill(&mut joints.velocity_measured, &j.velocity_measured);
+        refill(&mut joints.torque, &j.torque);
+        refill(&mut joints.current, &j.current);
+        let result = self.write_msg(JOINTS, t, &joints);
+        self.joints_msg = joints;
         result?;
 
-        let msg = Pa {
-            joint: std::mem::take(&mut self.pa_joints),
-            position: pa.position,
-            position_periodic: pa.position_periodic,
-            position_aperiodic: pa.position_aperiodic,
-            velocity: pa.velocity,
-            velocity_periodic: pa.velocity_periodic,
-            velocity_aperiodic: pa.velocity_aperiodic,
-            force: pa.force,
-            force_periodic: pa.force_periodic,
-            force_aperiodic: pa.force_aperiodic,
-        };
-        let result = self.write_msg(PA, t, &msg);
-        self.pa_joints = msg.joint;
+        let mut pa = std::mem::take(&mut self.pa_msg);
+        let p = &tick.pa;
+        refill(&mut pa.position, &p.position);
+        refill(&mut pa.position_periodic, &p.position_periodic);
+        refill(&mut pa.position_aperiodic, &p.position_aperiodic);
+        refill(&mut pa.velocity, &p.velocity);
+        refill(&mut pa.velocity_periodic, &p.velocity_periodic);
+        refill(&mut pa.velocity_aperiodic, &p.velocity_aperiodic);
+        refill(&mut pa.force, &p.force);
+        refill(&mut pa.force_periodic, &p.force_periodic);
+        refill(&mut pa.force_aperiodic, &p.force_aperiodic);
+        let result = self.write_msg(PA, t, &pa);
+        self.pa_msg = pa;
         result?;
 
-        let msg = Command {
-            mode: command.mode,
-            position_periodic: command.position_periodic,
-            position_aperiodic: command.position_aperiodic,
-            velocity_periodic: command.velocity_periodic,
-            velocity_aperiodic: command.velocity_aperiodic,
-            force_periodic: command.force_periodic,
-            force_aperiodic: command.force_aperiodic,
-            rho: command.rho,
-        };
-        self.write_msg(COMMAND, t, &msg)?;
+        let mut command = std::mem::take(&mut self.command_msg);
+        let c = &tick.command;
+        command.mode = c.mode;
+        refill(&mut command.position_periodic, &c.position_periodic);
+        refill(&mut command.position_aperiodic, &c.position_aperiodic);
+        refill(&mut command.velocity_periodic, &c.velocity_periodic);
+        refill(&mut command.velocity_aperiodic, &c.velocity_aperiodic);
+        refill(&mut command.force_periodic, &c.force_periodic);
+        refill(&mut command.force_aperiodic, &c.force_aperiodic);
+        command.rho = c.rho;
+        let result = self.write_msg(COMMAND, t, &command);
+        self.command_msg = command;
+        result?;
 
         let msg = Task {
-            tool_position: task.tool_position,
-            tool_position_command: task.tool_position_command,
+            tool_position: tick.task.tool_position,
+            tool_position_command: tick.task.tool_position_command,
         };
         self.write_msg(TASK, t, &msg)?;
 
         let msg = Contact {
-            wall_force: contact.wall_force,
-            operator_force: contact.operator_force,
-            protective_stop: contact.protective_stop,
+            wall_force: tick.contact.wall_force,
+            operator_force: tick.contact.operator_force,
+            protective_stop: tick.contact.protective_stop,
         };
         self.write_msg(CONTACT, t, &msg)?;
 
-        if let Some(poses) = poses {
+        if let Some(poses) = &tick.poses {
             let mut tf = std::mem::take(&mut self.tf_msg);
-            self.tf_layout.update(&mut tf, t, &poses);
+            self.tf_layout.update(&mut tf, t, poses);
             let result = self.write_msg(TF, t, &tf);
             self.tf_msg = tf;
             result?;
@@ -328,7 +334,7 @@ pub(crate) fn run(mut sink: Sink, rx: Receiver<Cmd>) -> Result<WriterReport, Rec
     let mut failure = None;
     for cmd in rx.iter() {
         let result = match cmd {
-            Cmd::Tick(tick) => sink.write_tick(tick),
+            Cmd::Ticks(ticks) => ticks.iter().try_for_each(|t| sink.write_tick(t)),
             Cmd::Scene { time_ns, entities } => sink.write_scene(time_ns, entities),
         };
         if let Err(e) = result {

@@ -16,7 +16,7 @@ use std::time::Instant;
 use crate::control::{Commands, JointInput, JointTick};
 use crate::record::tick::{
     CommandSample, ContactSample, JointsSample, PaSample, Poses, SceneEntity, SceneShape,
-    TaskSample, Tick,
+    TaskSample, Tick, Values,
 };
 use crate::record::{Recorder, RecorderConfig};
 use crate::scenario::Setup;
@@ -394,10 +394,10 @@ fn make_tick(
     with_poses: bool,
 ) -> Tick {
     let st = setup.twin.state();
-    let sel = |f: &dyn Fn(&JointTick) -> f64| -> Vec<f64> {
+    let sel = |f: &dyn Fn(&JointTick) -> f64| -> Values {
         setup.controlled.iter().map(|&j| f(&ticks[j])).collect()
     };
-    let cmd = |f: &dyn Fn(&Commands) -> f64| -> Vec<f64> { cmds.iter().map(f).collect() };
+    let cmd = |f: &dyn Fn(&Commands) -> f64| -> Values { cmds.iter().map(f).collect() };
     let first = ticks[setup.controlled[0]];
     let tool = setup
         .twin
@@ -423,11 +423,11 @@ fn make_tick(
     Tick {
         time_ns: (setup.twin.steps() as f64 * setup.scenario.ts_s * 1e9).round() as u64,
         joints: JointsSample {
-            position: st.position.clone(),
-            velocity: st.velocity.clone(),
+            position: Values::from_slice(&st.position),
+            velocity: Values::from_slice(&st.velocity),
             velocity_measured: ticks.iter().map(|x| x.v).collect(),
-            torque: st.torque.clone(),
-            current: st.current.clone(),
+            torque: Values::from_slice(&st.torque),
+            current: Values::from_slice(&st.current),
         },
         pa: PaSample {
             position: sel(&|x| x.theta),

@@ -34,6 +34,9 @@ pub use params::{DEFAULT_TS, JointParams, TwinParams};
 
 use crate::robot::description::RobotDescription;
 
+/// Distance from a joint limit (rad) within which the twin keeps rapier's limit constraint on.
+pub const LIMIT_MARGIN: f64 = 0.01;
+
 /// A problem building the twin.
 #[derive(Debug, thiserror::Error)]
 pub enum TwinError {
@@ -62,6 +65,9 @@ pub struct Twin {
     encoders: Vec<Encoder>,
     state: JointState,
     measured: Vec<f64>,
+    /// Joint limits (rad) and whether rapier's limit constraint is on (see `update_limits`).
+    limits: Vec<[f64; 2]>,
+    limit_on: Vec<bool>,
     time: f64,
     steps: u64,
     stopped: bool,
@@ -143,11 +149,14 @@ impl Twin {
                 torque: vec![0.0; n],
             },
             measured: vec![0.0; n],
+            limits: desc.joints.iter().map(|j| [j.lower, j.upper]).collect(),
+            limit_on: vec![true; n],
             time: 0.0,
             steps: 0,
             stopped: false,
         };
         twin.read_state();
+        twin.update_limits();
         Ok(twin)
     }
 
@@ -189,6 +198,32 @@ impl Twin {
         self.time = (self.steps + 1) as f64 * self.params.ts;
         self.steps += 1;
         self.read_state();
+        self.update_limits();
+    }
+
+    /// Turns each joint's limit constraint on only near its limits.
+    ///
+    /// Rapier builds a limit constraint for every limited joint at every step (an LU solve and a
+    /// solver row each, about 1 µs per step for the six joints), but it can only push when the
+    /// joint is already past a limit at the start of the step (its impulse bounds are [0, 0]
+    /// otherwise). Keeping it on within [`LIMIT_MARGIN`] of either limit is therefore exactly
+    /// rapier's behaviour: a joint cannot cross the margin in one step (0.01 rad in 0.1 ms is
+    /// 100 rad/s, far past every velocity limit and the divergence check).
+    fn update_limits(&mut self) {
+        let mb = self
+            .world
+            .multibody_joints
+            .get_multibody_mut(self.arm.multibody)
+            .expect("the arm's multibody exists");
+        for (i, &q) in self.state.position.iter().enumerate() {
+            let [lo, hi] = self.limits[i];
+            let near = q < lo + LIMIT_MARGIN || q > hi - LIMIT_MARGIN;
+            if near != self.limit_on[i] {
+                let joint = &mut mb.link_mut(i + 1).expect("one link per joint").joint;
+                joint.data.limit_axes.set(JointAxesMask::ANG_X, near);
+                self.limit_on[i] = near;
+            }
+        }
     }
 
     fn apply_torques(&mut self) {

@@ -124,3 +124,42 @@ fn control_type_names() {
     j["gains"]["kx"] = 1.0.into();
     assert!(serde_json::from_value::<JointParams>(j).is_err());
 }
+
+#[test]
+fn a_held_joint_runs_without_pasfs_and_a_pa_control_cannot() {
+    // A P/A control refuses to drop its PASFs, naming `control`.
+    let e = JointControl::new(&good())
+        .unwrap()
+        .without_separation()
+        .err()
+        .expect("PVAI needs its PASFs");
+    assert_eq!(e.param(), "control");
+    assert!(e.to_string().contains("pvai"), "{e}");
+    // A conventional control gives the same currents with or without them (its law acts on the
+    // whole signals); only the reported parts go NaN.
+    let mut p = good();
+    p.control = ControlType::Position;
+    let mut with = JointControl::new(&p).unwrap();
+    let mut without = JointControl::new(&p).unwrap().without_separation().unwrap();
+    let (mut i_with, mut i_without) = (0.0, 0.0);
+    for k in 0..30_000 {
+        let t = k as f64 * 1e-4;
+        let input = |i_prev| patwin::control::JointInput {
+            t,
+            theta: 0.01 * (3.0 * t).sin() + 2e-6 * (k % 7) as f64,
+            i_applied_prev: i_prev,
+            tau_gravity: 1.0,
+            cmd: patwin::control::Commands {
+                theta_p: 0.02 * t.min(1.0),
+                v_p: if t < 1.0 { 0.02 } else { 0.0 },
+                ..Default::default()
+            },
+        };
+        let a = with.step(&input(i_with));
+        let b = without.step(&input(i_without));
+        assert_eq!(a.current.to_bits(), b.current.to_bits(), "tick {k}");
+        assert!(b.v_p.is_nan() && b.f_a.is_nan() && b.theta_p.is_nan());
+        assert!(a.v_p.is_finite());
+        (i_with, i_without) = (a.current, b.current);
+    }
+}

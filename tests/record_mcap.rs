@@ -339,7 +339,11 @@ fn two_seconds_at_10_khz_read_back_with_the_mcap_crate() {
         let col = pa.column(field).unwrap();
         assert_eq!(col.width, CONTROLLED.len());
         for i in [0, 1, 1234, TICKS - 1] {
-            assert_eq!(col.row(i as usize), &arr(i, 5 + signal, 2)[..], "{field} at {i}");
+            assert_eq!(
+                col.row(i as usize),
+                &arr(i, 5 + signal, 2)[..],
+                "{field} at {i}"
+            );
         }
     }
     let joints = recording.table(topics::JOINTS).unwrap();

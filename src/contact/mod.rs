@@ -87,8 +87,12 @@ impl Environment {
             natural_frequency: 2000.0,
             damping_ratio: 1.0,
         };
+        // The arm's links take no part in contact (see `groups::arm`): disabled colliders also
+        // leave the broad phase, which saves about 1 µs per step.
         for &c in &arm_colliders {
-            world.colliders[c].set_collision_groups(groups::arm());
+            let collider = &mut world.colliders[c];
+            collider.set_collision_groups(groups::arm());
+            collider.set_enabled(false);
         }
         // A compound at the link origin holding the ball at tool0: a collider placed away from
         // the body origin would make rapier re-diagonalise the link's inertia (see
@@ -161,6 +165,9 @@ impl Environment {
     pub fn before_step(&mut self, twin: &mut Twin, tool_shift: nalgebra::Vector3<f64>) {
         let t = twin.time();
         let dt = twin.params().ts;
+        if let Some(w) = &self.wall {
+            w.before_step(twin.world_mut());
+        }
         if let Some(op) = &mut self.operator {
             op.before_step(twin.world_mut(), t, dt, tool_shift);
         }

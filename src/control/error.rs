@@ -42,6 +42,9 @@ pub enum ControlError {
          pvaf, pfav, pvai, piav, pfai, piaf)"
     )]
     UnknownControlType { param: String, name: String },
+    /// A P/A control asked to run without its PASFs.
+    #[error("{param}: {control} separates its signals and cannot run without its PASFs")]
+    NeedsSeparation { param: String, control: String },
 }
 
 impl ControlError {
@@ -53,7 +56,8 @@ impl ControlError {
             | ControlError::AboveNyquist { param, .. }
             | ControlError::PeriodNotWhole { param, .. }
             | ControlError::Order { param, .. }
-            | ControlError::UnknownControlType { param, .. } => *param = name.to_string(),
+            | ControlError::UnknownControlType { param, .. }
+            | ControlError::NeedsSeparation { param, .. } => *param = name.to_string(),
         }
         self
     }
@@ -66,7 +70,8 @@ impl ControlError {
             | ControlError::AboveNyquist { param, .. }
             | ControlError::PeriodNotWhole { param, .. }
             | ControlError::Order { param, .. }
-            | ControlError::UnknownControlType { param, .. } => param,
+            | ControlError::UnknownControlType { param, .. }
+            | ControlError::NeedsSeparation { param, .. } => param,
         }
     }
 }

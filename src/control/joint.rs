@@ -97,9 +97,9 @@ pub struct JointControl {
     pd: PseudoDerivative,
     dob: Dob,
     rtob: Rtob,
-    sep_v: Separator,
-    sep_f: Separator,
-    sep_th: Separator,
+    /// PASFs of velocity, force and angle; `None` for a joint that only holds a posture
+    /// ([`JointControl::without_separation`]).
+    seps: Option<Box<[Separator; 3]>>,
     imp: [Option<ImpedanceFilter>; 3],
     in_pa: bool,
     bias: f64,
@@ -205,15 +205,28 @@ impl JointControl {
             pd,
             dob,
             rtob,
-            sep_v,
-            sep_f,
-            sep_th,
+            seps: Some(Box::new([sep_v, sep_f, sep_th])),
             imp,
             in_pa: false,
             bias: 0.0,
             bias_decay: (-ts / s.bumpless_tau).exp(),
             primed: false,
         })
+    }
+
+    /// The same controller without its PASFs, for a joint whose separated signals nobody uses
+    /// (a joint held at its posture by a conventional control): three ring buffers fewer to
+    /// stream through every tick. Its ticks report the parts v̂_p, v̂_a, f̂_p, f̂_a, θ̂_p, θ̂_a as
+    /// NaN. A P/A control needs its PASFs: it is an error naming `control`.
+    pub fn without_separation(mut self) -> Result<Self, ControlError> {
+        if self.control.is_pa() {
+            return Err(ControlError::NeedsSeparation {
+                param: "control".into(),
+                control: self.control.to_string(),
+            });
+        }
+        self.seps = None;
+        Ok(self)
     }
 
     /// The control type.
@@ -223,28 +236,37 @@ impl JointControl {
 
     /// One tick; no allocation.
     pub fn step(&mut self, x: &JointInput) -> JointTick {
-        if !self.primed {
-            // The arm rests at its initial posture: the angle has been constant "forever".
-            self.sep_th.fill(x.theta);
-            self.primed = true;
-        }
         let rho = if x.t < self.t_switch {
             self.rho_startup
         } else {
             self.rho
         };
-        if rho != self.rho_now {
-            // ρ was validated in new(): these cannot fail.
-            let _ = self.sep_v.set_rho(rho);
-            let _ = self.sep_f.set_rho(rho);
-            let _ = self.sep_th.set_rho(rho);
-            self.rho_now = rho;
-        }
         let v = self.pd.step(x.theta);
         let f = self.rtob.step(v, x.i_applied_prev, x.tau_gravity);
-        let (v_p, v_a) = self.sep_v.step(v);
-        let (f_p, f_a) = self.sep_f.step(f);
-        let (th_p, th_a) = self.sep_th.step(x.theta);
+        let ((v_p, v_a), (f_p, f_a), (th_p, th_a)) = match &mut self.seps {
+            Some(seps) => {
+                let [sep_v, sep_f, sep_th] = &mut **seps;
+                if !self.primed {
+                    // The arm rests at its initial posture: the angle has been constant
+                    // "forever".
+                    sep_th.fill(x.theta);
+                }
+                if rho != self.rho_now {
+                    // ρ was validated in new(): these cannot fail.
+                    let _ = sep_v.set_rho(rho);
+                    let _ = sep_f.set_rho(rho);
+                    let _ = sep_th.set_rho(rho);
+                }
+                (sep_v.step(v), sep_f.step(f), sep_th.step(x.theta))
+            }
+            None => (
+                (f64::NAN, f64::NAN),
+                (f64::NAN, f64::NAN),
+                (f64::NAN, f64::NAN),
+            ),
+        };
+        self.primed = true;
+        self.rho_now = rho;
         let step_imp = |flt: &mut Option<ImpedanceFilter>, u: f64| {
             flt.as_mut().map(|i| i.step(u)).unwrap_or_default()
         };

@@ -242,15 +242,18 @@ impl Setup {
                     format!("control.hold ({})", names[j]),
                 ),
             };
-            let ctrl = JointControl::new(&params).map_err(|e| {
-                let p = e.param().to_string();
-                let field = if p.starts_with("pasf.") {
-                    format!("control.{p}")
-                } else {
-                    format!("{field}.{p}")
-                };
-                err(&field, e.to_string())
-            })?;
+            let held = !controlled.contains(&j);
+            let ctrl = JointControl::new(&params)
+                .and_then(|c| if held { c.without_separation() } else { Ok(c) })
+                .map_err(|e| {
+                    let p = e.param().to_string();
+                    let field = if p.starts_with("pasf.") {
+                        format!("control.{p}")
+                    } else {
+                        format!("{field}.{p}")
+                    };
+                    err(&field, e.to_string())
+                })?;
             controllers.push(ctrl);
         }
 

@@ -52,9 +52,64 @@ fn twin_step(c: &mut Criterion) {
     );
 }
 
+/// The floor rapier 0.36 itself sets for this arm: the same six-joint multibody with no
+/// colliders, no friction and no joint limits (the mass-matrix rebuild, forward kinematics and
+/// solver set-up that every step pays). Not a configuration patwin runs; it says how much of
+/// `twin_step` is the twin's own choices (colliders, friction, limits).
+fn rapier_floor(c: &mut Criterion) {
+    use rapier3d_f64::prelude::JointAxesMask;
+    let desc = RobotDescription::load(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("robot/motoman_yr_upj3.urdf"),
+    )
+    .expect("the shipped URDF loads");
+    let q0 = desc.posture("b").expect("posture b").to_vec();
+    let model = NominalModel::new(&desc);
+    let currents: Vec<f64> = model
+        .gravity_torques(&q0)
+        .iter()
+        .zip(&desc.joints)
+        .map(|(g, j)| g / (j.motor.gear_ratio * j.motor.torque_constant))
+        .collect();
+    let bare = || {
+        let mut twin = Twin::new(
+            &desc,
+            TwinParams::from_description(&desc).frictionless(),
+            &q0,
+        )
+        .unwrap();
+        let arm = twin.handles().clone();
+        let w = twin.world_mut();
+        for &h in arm.colliders.iter().flatten() {
+            w.colliders
+                .remove(h, &mut w.islands, &mut w.bodies, &mut w.soft_bodies, true);
+        }
+        let mb = w.multibody_joints.get_multibody_mut(arm.multibody).unwrap();
+        for i in 1..=arm.joints.len() {
+            mb.link_mut(i).unwrap().joint.data.limit_axes = JointAxesMask::empty();
+        }
+        twin
+    };
+    c.bench_function(
+        "rapier floor (same multibody, no colliders, friction or limits)",
+        |b| {
+            let mut twin = bare();
+            let mut k = 0u64;
+            b.iter(|| {
+                k += 1;
+                if k % 50_000 == 0 {
+                    twin = bare();
+                }
+                twin.set_currents(black_box(&currents));
+                twin.step();
+                black_box(twin.state().position[0])
+            })
+        },
+    );
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().without_plots();
-    targets = twin_step
+    targets = twin_step, rapier_floor
 }
 criterion_main!(benches);

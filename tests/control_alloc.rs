@@ -87,7 +87,11 @@ fn a_control_tick_allocates_nothing() {
                 i_prev[k] = out.current;
             }
         }
-        assert_eq!(allocations() - before, 0, "{control}: allocations in 10 000 ticks");
+        assert_eq!(
+            allocations() - before,
+            0,
+            "{control}: allocations in 10 000 ticks"
+        );
         assert!(i_prev.iter().all(|i| i.is_finite()), "{control}");
     }
 }

@@ -355,8 +355,15 @@ impl NominalModel {
     /// joint velocities (rad/s) to the linear velocity of the tool0 origin (m/s), rows 3-5 to
     /// the angular velocity of the tool (rad/s).
     pub fn jacobian(&self, q: &[f64]) -> Matrix6xX<f64> {
+        self.tool_pose_and_jacobian(q).1
+    }
+
+    /// [`NominalModel::tool_pose`] and [`NominalModel::jacobian`] from one pass of forward
+    /// kinematics.
+    pub fn tool_pose_and_jacobian(&self, q: &[f64]) -> (Isometry3<f64>, Matrix6xX<f64>) {
         let poses = self.link_poses(q);
-        let p_tool = (poses[self.tool_link] * self.tool).translation.vector;
+        let tool = poses[self.tool_link] * self.tool;
+        let p_tool = tool.translation.vector;
         let mut jac = Matrix6xX::zeros(self.dof());
         // Joints beyond the tool's link do not move it: their columns stay zero.
         for i in 0..self.tool_link {
@@ -366,7 +373,7 @@ impl NominalModel {
             jac.fixed_view_mut::<3, 1>(0, i).copy_from(&lin);
             jac.fixed_view_mut::<3, 1>(3, i).copy_from(&z);
         }
-        jac
+        (tool, jac)
     }
 
     /// Inverse kinematics of the tool0 *position* with default [`IkOptions`] (tolerance
@@ -389,9 +396,23 @@ impl NominalModel {
         joints: &[usize],
         opts: &IkOptions,
     ) -> Result<Vec<f64>, IkError> {
+        self.inverse_kinematics_position_and_jacobian(q_seed, target, joints, opts)
+            .map(|(q, _)| q)
+    }
+
+    /// [`NominalModel::inverse_kinematics_position_with`], also returning the linear rows of
+    /// the Jacobian at the solution (3 x dof), which a caller mapping tool rates and forces
+    /// to the joints needs next.
+    pub fn inverse_kinematics_position_and_jacobian(
+        &self,
+        q_seed: &[f64],
+        target: &Point3<f64>,
+        joints: &[usize],
+        opts: &IkOptions,
+    ) -> Result<(Vec<f64>, DMatrix<f64>), IkError> {
         self.dls(q_seed, joints, opts, 3, |q| {
-            let e = target.coords - self.tool_pose(q).translation.vector;
-            let jac = self.jacobian(q);
+            let (tool, jac) = self.tool_pose_and_jacobian(q);
+            let e = target.coords - tool.translation.vector;
             (
                 DVector::from_column_slice(e.as_slice()),
                 jac.rows(0, 3).into_owned(),
@@ -419,15 +440,16 @@ impl NominalModel {
         opts: &IkOptions,
     ) -> Result<Vec<f64>, IkError> {
         self.dls(q_seed, joints, opts, 6, |q| {
-            let t = self.tool_pose(q);
+            let (t, jac) = self.tool_pose_and_jacobian(q);
             let ep = target.translation.vector - t.translation.vector;
             let er = (target.rotation * t.rotation.inverse()).scaled_axis();
             let e = Vector6::new(ep.x, ep.y, ep.z, er.x, er.y, er.z);
             (
                 DVector::from_column_slice(e.as_slice()),
-                self.jacobian(q).resize(6, self.dof(), 0.0),
+                jac.resize(6, self.dof(), 0.0),
             )
         })
+        .map(|(q, _)| q)
     }
 
     /// Damped least squares (Levenberg-Marquardt) on the joints `joints`; `task(q)` returns the
@@ -439,7 +461,7 @@ impl NominalModel {
         opts: &IkOptions,
         rows: usize,
         task: impl Fn(&[f64]) -> (DVector<f64>, DMatrix<f64>),
-    ) -> Result<Vec<f64>, IkError> {
+    ) -> Result<(Vec<f64>, DMatrix<f64>), IkError> {
         if q_seed.len() != self.dof() {
             return Err(IkError::BadInput(format!(
                 "seed has {} angles for {} joints",
@@ -475,7 +497,7 @@ impl NominalModel {
         let mut lambda = opts.damping;
         for it in 0..opts.max_iterations {
             if err <= opts.tolerance {
-                return Ok(q);
+                return Ok((q, jac));
             }
             let js = DMatrix::from_fn(rows, joints.len(), |r, c| jac[(r, joints[c])]);
             // dq = Jᵀ (J Jᵀ + λ² I)⁻¹ e
@@ -516,7 +538,7 @@ impl NominalModel {
             }
         }
         if err <= opts.tolerance {
-            Ok(q)
+            Ok((q, jac))
         } else {
             Err(IkError::NotConverged {
                 residual: err,

@@ -5,7 +5,7 @@
 use nalgebra::{DMatrix, DVector, Point3, Vector3};
 
 use crate::control::Commands;
-use crate::robot::model::NominalModel;
+use crate::robot::model::{IkOptions, NominalModel};
 use crate::scenario::spec::{CommandSpec, Units};
 use crate::scenario::wave::{self, Wave};
 
@@ -27,6 +27,8 @@ enum Mapping {
     /// Tool displacement along world x, y, z (mm) and force (N), by IK over the controlled joints.
     Tool {
         axes: [Channels; 3],
+        /// The tool position at the initial posture (m), which the displacements add to.
+        p0: Point3<f64>,
         q_p: Vec<f64>,
         q_t: Vec<f64>,
     },
@@ -138,6 +140,7 @@ impl CommandGenerator {
                     channels(spec, "y"),
                     channels(spec, "z"),
                 ],
+                p0: model.tool_position(q0),
                 q_p: q0.to_vec(),
                 q_t: q0.to_vec(),
             },
@@ -188,7 +191,7 @@ impl CommandGenerator {
                     f_a: wave::value(&ch.force_a, t) * r,
                 };
             }
-            Mapping::Tool { axes, q_p, q_t } => {
+            Mapping::Tool { axes, p0, q_p, q_t } => {
                 let v = |f: &dyn Fn(&Channels) -> f64| {
                     Vector3::new(f(&axes[0]), f(&axes[1]), f(&axes[2]))
                 };
@@ -198,21 +201,34 @@ impl CommandGenerator {
                 let rate_a = v(&|c| wave::rate(&c.position_a, t)) * 1e-3;
                 let f_p = v(&|c| wave::value(&c.force_p, t));
                 let f_a = v(&|c| wave::value(&c.force_a, t));
-                let p0 = self.model.tool_position(&self.q0);
-                let target_p = p0 + dp_p;
+                let target_p = *p0 + dp_p;
                 let target_t = target_p + dp_a;
-                *q_p = self
-                    .model
-                    .inverse_kinematics_position(q_p, &target_p, &self.controlled)
-                    .map_err(|e| format!("tool path at t = {t:.4} s: {e}"))?;
-                *q_t = self
-                    .model
-                    .inverse_kinematics_position(q_t, &target_t, &self.controlled)
-                    .map_err(|e| format!("tool path at t = {t:.4} s: {e}"))?;
-                let (jp, jt) = (
-                    linear_jacobian(&self.model, &self.controlled, q_p),
-                    linear_jacobian(&self.model, &self.controlled, q_t),
-                );
+                let opts = IkOptions::default();
+                let ik = |seed: &[f64], target| {
+                    self.model
+                        .inverse_kinematics_position_and_jacobian(
+                            seed,
+                            &target,
+                            &self.controlled,
+                            &opts,
+                        )
+                        .map_err(|e| format!("tool path at t = {t:.4} s: {e}"))
+                };
+                let (qp, jac_p) = ik(q_p, target_p)?;
+                // Without an aperiodic displacement the total path is the periodic one.
+                let (qt, jac_t) = if dp_a == Vector3::zeros() {
+                    (qp.clone(), jac_p.clone())
+                } else {
+                    ik(q_t, target_t)?
+                };
+                *q_p = qp;
+                *q_t = qt;
+                let columns = |jac: &DMatrix<f64>| {
+                    DMatrix::from_fn(3, self.controlled.len(), |r, c| {
+                        jac[(r, self.controlled[c])]
+                    })
+                };
+                let (jp, jt) = (columns(&jac_p), columns(&jac_t));
                 let vp = least_squares(&jp, &rate_p);
                 let vt = least_squares(&jt, &(rate_p + rate_a));
                 let tp = jp.transpose() * DVector::from_column_slice(f_p.as_slice());
@@ -262,10 +278,6 @@ impl CommandGenerator {
 }
 
 /// The position rows of the Jacobian, columns of the controlled joints.
-fn linear_jacobian(model: &NominalModel, controlled: &[usize], q: &[f64]) -> DMatrix<f64> {
-    let jac = model.jacobian(q);
-    DMatrix::from_fn(3, controlled.len(), |r, c| jac[(r, controlled[c])])
-}
 
 /// Distance of the tool0 origin from joint `j`'s axis at posture `q` (m).
 pub fn tool_radius(model: &NominalModel, q: &[f64], j: usize) -> f64 {
@@ -274,10 +286,28 @@ pub fn tool_radius(model: &NominalModel, q: &[f64], j: usize) -> f64 {
     Vector3::new(jac[(0, j)], jac[(1, j)], jac[(2, j)]).norm()
 }
 
+/// The least-squares (and, with more joints than rows, minimum-norm) solution of `j x = rate`:
+/// by Cholesky of the normal equations where they are well posed (every tick of a tool path),
+/// by SVD at a singular posture.
 fn least_squares(j: &DMatrix<f64>, rate: &Vector3<f64>) -> DVector<f64> {
     let b = DVector::from_column_slice(rate.as_slice());
-    j.clone()
-        .svd(true, true)
-        .solve(&b, 1e-12)
-        .unwrap_or_else(|_| DVector::zeros(j.ncols()))
+    let normal = if j.ncols() >= j.nrows() {
+        // x = Jᵀ (J Jᵀ)⁻¹ b
+        (j * j.transpose())
+            .cholesky()
+            .map(|c| j.transpose() * c.solve(&b))
+    } else {
+        // x = (Jᵀ J)⁻¹ Jᵀ b
+        (j.transpose() * j)
+            .cholesky()
+            .map(|c| c.solve(&(j.transpose() * &b)))
+    };
+    normal
+        .filter(|x| x.iter().all(|v| v.is_finite()))
+        .unwrap_or_else(|| {
+            j.clone()
+                .svd(true, true)
+                .solve(&b, 1e-12)
+                .unwrap_or_else(|_| DVector::zeros(j.ncols()))
+        })
 }

@@ -75,5 +75,10 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench);
+criterion_group! {
+    name = benches;
+    // Criterion's plots need fonts that this build's plotters does not carry.
+    config = Criterion::default().without_plots();
+    targets = bench
+}
 criterion_main!(benches);

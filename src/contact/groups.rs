@@ -17,8 +17,8 @@ fn groups(member: Group, filter: Group) -> InteractionGroups {
 }
 
 /// Groups of an arm link collider: they meet nothing. The arm does not collide with itself
-/// (see the twin), and the wall and the hand meet it at the probe; taking the links out of
-/// collision detection saves a third of the physics step.
+/// (see the twin), and the wall and the hand meet it at the probe. The environment also
+/// disables the link colliders, which takes them out of the broad phase as well.
 pub fn arm() -> InteractionGroups {
     groups(ARM, Group::NONE)
 }

@@ -5,7 +5,7 @@
 use nalgebra::{DMatrix, DVector, Point3, Vector3};
 
 use crate::control::Commands;
-use crate::robot::model::{IkOptions, NominalModel};
+use crate::robot::model::{IkError, IkOptions, NominalModel};
 use crate::scenario::spec::{CommandSpec, Units};
 use crate::scenario::wave::{self, Wave};
 
@@ -29,8 +29,9 @@ enum Mapping {
         axes: [Channels; 3],
         /// The tool position at the initial posture (m), which the displacements add to.
         p0: Point3<f64>,
-        q_p: Vec<f64>,
-        q_t: Vec<f64>,
+        /// The IK solutions of the periodic path and of the total (periodic + aperiodic) path.
+        periodic: Track,
+        total: Track,
     },
 }
 
@@ -141,8 +142,8 @@ impl CommandGenerator {
                     channels(spec, "z"),
                 ],
                 p0: model.tool_position(q0),
-                q_p: q0.to_vec(),
-                q_t: q0.to_vec(),
+                periodic: Track::new(&model, q0, controlled),
+                total: Track::new(&model, q0, controlled),
             },
         };
         let tool = model.tool_position(q0);
@@ -191,7 +192,12 @@ impl CommandGenerator {
                     f_a: wave::value(&ch.force_a, t) * r,
                 };
             }
-            Mapping::Tool { axes, p0, q_p, q_t } => {
+            Mapping::Tool {
+                axes,
+                p0,
+                periodic,
+                total,
+            } => {
                 let v = |f: &dyn Fn(&Channels) -> f64| {
                     Vector3::new(f(&axes[0]), f(&axes[1]), f(&axes[2]))
                 };
@@ -202,41 +208,27 @@ impl CommandGenerator {
                 let f_p = v(&|c| wave::value(&c.force_p, t));
                 let f_a = v(&|c| wave::value(&c.force_a, t));
                 let target_p = *p0 + dp_p;
-                let target_t = target_p + dp_a;
-                let opts = IkOptions::default();
-                let ik = |seed: &[f64], target| {
-                    self.model
-                        .inverse_kinematics_position_and_jacobian(
-                            seed,
-                            &target,
-                            &self.controlled,
-                            &opts,
-                        )
-                        .map_err(|e| format!("tool path at t = {t:.4} s: {e}"))
-                };
-                let (qp, jac_p) = ik(q_p, target_p)?;
-                // Without an aperiodic displacement the total path is the periodic one.
-                let (qt, jac_t) = if dp_a == Vector3::zeros() {
-                    (qp.clone(), jac_p.clone())
+                let err = |e: IkError| format!("tool path at t = {t:.4} s: {e}");
+                periodic
+                    .follow(&self.model, &self.controlled, &target_p)
+                    .map_err(err)?;
+                if dp_a == Vector3::zeros() {
+                    // Without an aperiodic displacement the total path is the periodic one.
+                    total.copy_from(periodic);
                 } else {
-                    ik(q_t, target_t)?
-                };
-                *q_p = qp;
-                *q_t = qt;
-                let columns = |jac: &DMatrix<f64>| {
-                    DMatrix::from_fn(3, self.controlled.len(), |r, c| {
-                        jac[(r, self.controlled[c])]
-                    })
-                };
-                let (jp, jt) = (columns(&jac_p), columns(&jac_t));
-                let vp = least_squares(&jp, &rate_p);
-                let vt = least_squares(&jt, &(rate_p + rate_a));
+                    total
+                        .follow(&self.model, &self.controlled, &(target_p + dp_a))
+                        .map_err(err)?;
+                }
+                let (jp, jt) = (&periodic.jacobian, &total.jacobian);
+                let vp = least_squares(jp, &rate_p);
+                let vt = least_squares(jt, &(rate_p + rate_a));
                 let tp = jp.transpose() * DVector::from_column_slice(f_p.as_slice());
                 let ta = jt.transpose() * DVector::from_column_slice(f_a.as_slice());
                 for (k, &j) in self.controlled.iter().enumerate() {
                     self.out[k] = Commands {
-                        theta_p: q_p[j],
-                        theta_a: q_t[j] - q_p[j],
+                        theta_p: periodic.q[j],
+                        theta_a: total.q[j] - periodic.q[j],
                         v_p: vp[k],
                         v_a: vt[k] - vp[k],
                         f_p: self.preload[k] + tp[k],
@@ -286,6 +278,75 @@ pub fn tool_radius(model: &NominalModel, q: &[f64], j: usize) -> f64 {
     Vector3::new(jac[(0, j)], jac[(1, j)], jac[(2, j)]).norm()
 }
 
+/// The IK solution of a tool path, followed from tick to tick: the joint angles, the tool
+/// position they reach and the linear Jacobian there (3 x controlled joints).
+///
+/// A tool path moves micrometres per 0.1 ms tick, so one Newton step from the last solution with
+/// its Jacobian lands within the IK tolerance; it is accepted only when the forward kinematics
+/// at the new angles confirm that (and no joint limit is crossed), otherwise the full damped
+/// least-squares IK runs from the last solution. Either way the result is what
+/// [`NominalModel::inverse_kinematics_position`] accepts, for one kinematics pass per tick.
+#[derive(Debug, Clone)]
+struct Track {
+    q: Vec<f64>,
+    tool: Point3<f64>,
+    jacobian: DMatrix<f64>,
+}
+
+impl Track {
+    fn new(model: &NominalModel, q0: &[f64], controlled: &[usize]) -> Self {
+        let (tool, jac) = model.tool_pose_and_jacobian(q0);
+        Self {
+            q: q0.to_vec(),
+            tool: Point3::from(tool.translation.vector),
+            jacobian: DMatrix::from_fn(3, controlled.len(), |r, c| jac[(r, controlled[c])]),
+        }
+    }
+
+    fn follow(
+        &mut self,
+        model: &NominalModel,
+        controlled: &[usize],
+        target: &Point3<f64>,
+    ) -> Result<(), IkError> {
+        let opts = IkOptions::default();
+        let e = target - self.tool;
+        if e.norm() <= opts.tolerance {
+            return Ok(());
+        }
+        let dq = least_squares(&self.jacobian, &e);
+        let mut q = self.q.clone();
+        let joints = model.joints();
+        let mut within = true;
+        for (k, &j) in controlled.iter().enumerate() {
+            q[j] += dq[k];
+            within &= q[j] >= joints[j].lower && q[j] <= joints[j].upper;
+        }
+        let (mut tool, mut jac) = model.tool_pose_and_jacobian(&q);
+        if !(within && (target.coords - tool.translation.vector).norm() <= opts.tolerance) {
+            let (q_ik, _) = model
+                .inverse_kinematics_position_and_jacobian(&self.q, target, controlled, &opts)?;
+            q = q_ik;
+            (tool, jac) = model.tool_pose_and_jacobian(&q);
+        }
+        self.q = q;
+        self.tool = Point3::from(tool.translation.vector);
+        for (c, &j) in controlled.iter().enumerate() {
+            for r in 0..3 {
+                self.jacobian[(r, c)] = jac[(r, j)];
+            }
+        }
+        Ok(())
+    }
+
+    /// Becomes `other` (without allocating).
+    fn copy_from(&mut self, other: &Track) {
+        self.q.copy_from_slice(&other.q);
+        self.tool = other.tool;
+        self.jacobian.copy_from(&other.jacobian);
+    }
+}
+
 /// The least-squares (and, with more joints than rows, minimum-norm) solution of `j x = rate`:
 /// by Cholesky of the normal equations where they are well posed (every tick of a tool path),
 /// by SVD at a singular posture.
@@ -310,4 +371,54 @@ fn least_squares(j: &DMatrix<f64>, rate: &Vector3<f64>) -> DVector<f64> {
                 .solve(&b, 1e-12)
                 .unwrap_or_else(|_| DVector::zeros(j.ncols()))
         })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::RobotDescription;
+
+    fn model() -> (NominalModel, Vec<f64>) {
+        let desc = RobotDescription::load(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robot/motoman_yr_upj3.urdf"),
+        )
+        .unwrap();
+        let q0 = desc.posture("b").unwrap().to_vec();
+        (NominalModel::new(&desc), q0)
+    }
+
+    /// A 50 mm circle at 0.5 Hz, one 0.1 ms tick at a time, then a 20 mm jump (which one
+    /// Newton step cannot take): every tick the tool is on the target within the IK tolerance,
+    /// and the Jacobian kept is the one at the angles reached.
+    #[test]
+    fn a_tracked_tool_path_stays_on_its_target() {
+        let (m, q0) = model();
+        let joints = [0, 1, 2];
+        let mut track = Track::new(&m, &q0, &joints);
+        let p0 = m.tool_position(&q0);
+        let tol = IkOptions::default().tolerance;
+        let w = std::f64::consts::PI;
+        for k in 1..=20_000 {
+            let t = k as f64 * 1e-4;
+            let target = p0 + Vector3::new(0.05 * ((w * t).cos() - 1.0), 0.05 * (w * t).sin(), 0.0);
+            track.follow(&m, &joints, &target).unwrap();
+            let reached = m.tool_position(&track.q);
+            assert!(
+                (reached - target).norm() <= tol,
+                "tick {k}: {:e} m",
+                (reached - target).norm()
+            );
+        }
+        let target = m.tool_position(&track.q) + Vector3::new(0.0, 0.0, 0.02);
+        track.follow(&m, &joints, &target).unwrap();
+        assert!((m.tool_position(&track.q) - target).norm() <= tol);
+        let jac = m.jacobian(&track.q);
+        for (c, &j) in joints.iter().enumerate() {
+            for r in 0..3 {
+                assert_eq!(track.jacobian[(r, c)], jac[(r, j)]);
+            }
+        }
+        // Only the controlled joints move.
+        assert_eq!(&track.q[3..], &q0[3..]);
+    }
 }

@@ -2,9 +2,12 @@
 //! law): target <= 1.5 µs per tick, no allocation per tick.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use patwin::control::{
-    Commands, ControlType, Gains, JointControl, JointInput, JointParams, NominalJoint, PasfParams,
-};
+// The joint the control tests use (Table III's joint 2, the paper's PASF).
+#[path = "../tests/control_common.rs"]
+mod common;
+
+use common::joint_params;
+use patwin::control::{Commands, ControlType, JointControl, JointInput};
 use std::hint::black_box;
 
 fn joints() -> Vec<JointControl> {
@@ -18,34 +21,7 @@ fn joints() -> Vec<JointControl> {
     ];
     types
         .iter()
-        .map(|&control| {
-            JointControl::new(&JointParams {
-                ts: 1e-4,
-                control,
-                nominal: NominalJoint {
-                    jn: 0.86,
-                    ktn: 0.59,
-                    gear_ratio: 120.0,
-                    current_limit: 5.0,
-                    coulomb: 0.5,
-                    viscous: 0.1,
-                    v_eps: 0.01,
-                },
-                gains: Gains {
-                    g_dob: 100.0,
-                    g_rtob: 100.0,
-                    g_pd: 1000.0,
-                    ki: 400.0,
-                    kd: 40.0,
-                    kf: 0.0,
-                    mv: 2.0,
-                    dv: 50.0,
-                    kv: 400.0,
-                },
-                pasf: PasfParams::default(),
-            })
-            .unwrap()
-        })
+        .map(|&control| JointControl::new(&joint_params(control)).unwrap())
         .collect()
 }
 

@@ -12,7 +12,9 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use patwin::robot::{NominalModel, RobotDescription};
 use patwin::twin::{Twin, TwinParams};
 
-fn twin_step(c: &mut Criterion) {
+/// The shipped arm at posture (b) and the currents that hold it against gravity, plus
+/// `extra` times each joint's Coulomb friction (alternating in sign).
+fn arm(extra: f64) -> (RobotDescription, Vec<f64>, Vec<f64>) {
     let desc = RobotDescription::load(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("robot/motoman_yr_upj3.urdf"),
     )
@@ -25,10 +27,15 @@ fn twin_step(c: &mut Criterion) {
         .zip(&desc.joints)
         .enumerate()
         .map(|(i, (g, j))| {
-            let extra = if i % 2 == 0 { 0.5 } else { -0.5 } * j.coulomb_friction;
-            (g + extra) / (j.motor.gear_ratio * j.motor.torque_constant)
+            let push = if i % 2 == 0 { extra } else { -extra } * j.coulomb_friction;
+            (g + push) / (j.motor.gear_ratio * j.motor.torque_constant)
         })
         .collect();
+    (desc, q0, currents)
+}
+
+fn twin_step(c: &mut Criterion) {
+    let (desc, q0, currents) = arm(0.5);
     let n_colliders: usize = {
         let t = Twin::new(&desc, TwinParams::from_description(&desc), &q0).unwrap();
         t.handles().colliders.iter().map(Vec::len).sum()
@@ -58,18 +65,7 @@ fn twin_step(c: &mut Criterion) {
 /// `twin_step` is the twin's own choices (colliders, friction, limits).
 fn rapier_floor(c: &mut Criterion) {
     use rapier3d_f64::prelude::JointAxesMask;
-    let desc = RobotDescription::load(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("robot/motoman_yr_upj3.urdf"),
-    )
-    .expect("the shipped URDF loads");
-    let q0 = desc.posture("b").expect("posture b").to_vec();
-    let model = NominalModel::new(&desc);
-    let currents: Vec<f64> = model
-        .gravity_torques(&q0)
-        .iter()
-        .zip(&desc.joints)
-        .map(|(g, j)| g / (j.motor.gear_ratio * j.motor.torque_constant))
-        .collect();
+    let (desc, q0, currents) = arm(0.0);
     let bare = || {
         let mut twin = Twin::new(
             &desc,

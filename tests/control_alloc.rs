@@ -1,65 +1,20 @@
 //! Issue 3, "Speed and memory": a control tick allocates nothing, through the start-up switch
 //! and the ρ change, for every control type; and a PASF's memory is its two ring buffers.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+#[path = "control_common.rs"]
+mod common;
+#[path = "common/counting_alloc.rs"]
+mod counting_alloc;
 
-use patwin::control::{
-    Commands, ControlType, Gains, JointControl, JointInput, JointParams, NominalJoint, Pasf,
-    PasfParams,
-};
-
-// An allocation counter for this test binary (per thread, so parallel tests don't mix).
-struct Counting;
-thread_local! {
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-}
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations() -> usize {
-    ALLOCS.with(|c| c.get())
-}
+use common::joint_params;
+use counting_alloc::allocations;
+use patwin::control::{Commands, ControlType, JointControl, JointInput, JointParams, Pasf};
 
 fn params(control: ControlType) -> JointParams {
-    JointParams {
-        ts: 1e-4,
-        control,
-        nominal: NominalJoint {
-            jn: 0.86,
-            ktn: 0.59,
-            gear_ratio: 120.0,
-            current_limit: 5.0,
-            coulomb: 0.5,
-            viscous: 0.1,
-            v_eps: 0.01,
-        },
-        gains: Gains {
-            g_dob: 100.0,
-            g_rtob: 100.0,
-            g_pd: 1000.0,
-            ki: 400.0,
-            kd: 40.0,
-            kf: 2.0,
-            mv: 2.0,
-            dv: 50.0,
-            kv: 400.0,
-        },
-        // A short start-up so that the switch and the ρ change happen inside the loop.
-        pasf: PasfParams {
-            t_switch: 0.5,
-            ..PasfParams::default()
-        },
-    }
+    let mut p = joint_params(control);
+    // A short start-up so that the switch and the ρ change happen inside the loop.
+    p.pasf.t_switch = 0.5;
+    p
 }
 
 #[test]

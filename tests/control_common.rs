@@ -214,3 +214,35 @@ fn measure_recovers_known_gain() {
     let want = C64::from_polar(0.5, -100.0 * 1e-4);
     assert!((g - want).norm() < 1e-9);
 }
+
+/// A joint like Table III's joint 2 (Jn 0.86 kg m², Ktn 0.59 N m/A, Gr 120) with small nominal
+/// friction and gains every control type accepts, the paper's PASF (Π = 2 s): the starting point
+/// the control tests vary.
+pub fn joint_params(control: patwin::control::ControlType) -> patwin::control::JointParams {
+    use patwin::control::{Gains, JointParams, NominalJoint, PasfParams};
+    JointParams {
+        ts: 1e-4,
+        control,
+        nominal: NominalJoint {
+            jn: 0.86,
+            ktn: 0.59,
+            gear_ratio: 120.0,
+            current_limit: 5.0,
+            coulomb: 0.5,
+            viscous: 0.1,
+            v_eps: 0.01,
+        },
+        gains: Gains {
+            g_dob: 100.0,
+            g_rtob: 100.0,
+            g_pd: 1000.0,
+            ki: 400.0,
+            kd: 40.0,
+            kf: 2.0,
+            mv: 2.0,
+            dv: 50.0,
+            kv: 400.0,
+        },
+        pasf: PasfParams::default(),
+    }
+}

@@ -1,36 +1,19 @@
 //! Bad parameters give errors naming the parameter, never a panic.
 
+#[path = "control_common.rs"]
+mod common;
+
+use common::joint_params;
 use patwin::control::{
-    ControlError, ControlType, Gains, JointControl, JointParams, LowPass, NominalJoint, Pasf,
-    PasfHigh, PasfParams,
+    ControlError, ControlType, JointControl, JointParams, LowPass, Pasf, PasfHigh,
 };
 
 fn good() -> JointParams {
-    JointParams {
-        ts: 1e-4,
-        control: ControlType::Pvai,
-        nominal: NominalJoint {
-            jn: 0.86,
-            ktn: 0.59,
-            gear_ratio: 120.0,
-            current_limit: 5.0,
-            coulomb: 0.0,
-            viscous: 0.0,
-            v_eps: 0.01,
-        },
-        gains: Gains {
-            g_dob: 100.0,
-            g_rtob: 100.0,
-            g_pd: 1000.0,
-            ki: 400.0,
-            kd: 40.0,
-            kf: 0.0,
-            mv: 2.0,
-            dv: 50.0,
-            kv: 400.0,
-        },
-        pasf: PasfParams::default(),
-    }
+    let mut p = joint_params(ControlType::Pvai);
+    p.nominal.coulomb = 0.0;
+    p.nominal.viscous = 0.0;
+    p.gains.kf = 0.0;
+    p
 }
 
 fn err(p: &JointParams) -> ControlError {

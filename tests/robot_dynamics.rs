@@ -3,33 +3,14 @@
 //! energy of the links computed from FK), the energy balance d/dt(T + V) = qd·τ, the joint
 //! inertias against the paper's Jn, and the allocation-free gravity path.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::path::Path;
 
 use nalgebra::{DVector, Vector3};
 use patwin::robot::{NominalModel, RobotDescription};
 
-// ---- an allocation counter for this test binary (per thread, so parallel tests don't mix) ----
-struct Counting;
-thread_local! {
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-}
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations() -> usize {
-    ALLOCS.with(|c| c.get())
-}
+#[path = "common/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::allocations;
 
 const G: f64 = 9.81;
 

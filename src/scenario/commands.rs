@@ -269,8 +269,6 @@ impl CommandGenerator {
     }
 }
 
-/// The position rows of the Jacobian, columns of the controlled joints.
-
 /// Distance of the tool0 origin from joint `j`'s axis at posture `q` (m).
 pub fn tool_radius(model: &NominalModel, q: &[f64], j: usize) -> f64 {
     let jac = model.jacobian(q);

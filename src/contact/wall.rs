@@ -1,8 +1,8 @@
 //! The compliant wall: a plate that the tool pushes, with a known impedance Ze = D + K/s.
 //!
 //! The plate turns on a hinge coaxial with the joint it resists (joint 1 in the paper's force
-//! experiments), held by a spring and damper about the hinge (see [`Hinge`]). A flat plate on a slide
-//! would make the wall's stiffness in joint space vary as cos²q over the tool's arc (the
+//! experiments), held by a spring and damper about the hinge (see [`Hinge`]). A flat plate on a
+//! slide would make the wall's stiffness in joint space vary as cos²q over the tool's arc (the
 //! paper's 100 mm strokes turn joint 1 by about 60°); on a coaxial hinge the tool meets the
 //! plate at the same radius r everywhere, so the environment the controller sees is exactly
 //! linear: K r² (N m/rad) and D r² (N m s/rad) in joint space, K and D along the tool's arc.
@@ -44,7 +44,8 @@ const PLATE: [f64; 3] = [0.01, 0.12, 0.12];
 pub enum Hinge {
     /// Hinge axis along a world axis: a free body on the axis with the other five motions
     /// locked (rapier's locked axes), the spring and damper applied as a torque every step.
-    /// No second multibody: 0.9 µs less per step than [`Hinge::Multibody`], the same motion.
+    /// No second multibody: 0.9 µs less per step than [`Hinge::Multibody`], and the same
+    /// second-order response (`tests/contact_wall.rs`).
     LockedAxes,
     /// Any other axis: a one-joint multibody with rapier's implicit joint spring and damper.
     Multibody,

@@ -168,33 +168,29 @@ fn bench(c: &mut Criterion) {
     for controlled in [2usize, 6] {
         const N: u64 = 20_000; // 2 simulated seconds per sample
         let name = format!("c{controlled}");
-        group.bench_function(
-            format!("throughput_per_tick_{controlled}_controlled"),
-            |b| {
+        // Time per tick of 2 s recordings: from the first push to the finalized file
+        // ("throughput"), or spent in `push` alone ("push").
+        for (what, pick) in [
+            (
+                "throughput",
+                (|r: (Duration, Duration)| r.1) as fn(_) -> Duration,
+            ),
+            ("push", |r: (Duration, Duration)| r.0),
+        ] {
+            group.bench_function(format!("{what}_per_tick_{controlled}_controlled"), |b| {
                 b.iter_custom(|iters| {
                     let mut total = Duration::ZERO;
                     for _ in 0..iters {
                         let mut ticks: Vec<Option<Tick>> =
                             (0..N).map(|i| Some(tick(i, controlled))).collect();
                         let take = |i: u64| ticks[i as usize].take().unwrap();
-                        total += record(&name, N, take, controlled, 1 << 16).1;
+                        let (push, all, _, _) = record(&name, N, take, controlled, 1 << 16);
+                        total += pick((push, all));
                     }
                     total / N as u32
                 })
-            },
-        );
-        group.bench_function(format!("push_per_tick_{controlled}_controlled"), |b| {
-            b.iter_custom(|iters| {
-                let mut total = Duration::ZERO;
-                for _ in 0..iters {
-                    let mut ticks: Vec<Option<Tick>> =
-                        (0..N).map(|i| Some(tick(i, controlled))).collect();
-                    let take = |i: u64| ticks[i as usize].take().unwrap();
-                    total += record(&name, N, take, controlled, 1 << 16).0;
-                }
-                total / N as u32
-            })
-        });
+            });
+        }
 
         // CPU cost, robust against other load on the machine: 200k pre-made ticks (20 s
         // simulated); process CPU minus the pushing thread's time is the recorder thread's.

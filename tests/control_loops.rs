@@ -824,14 +824,7 @@ fn switch_at_10_s_is_bumpless() {
     // a_ref differs from the position law's by Kf·5 = 25 rad/s² (0.28 A) at the switch.
     let (ki, kd, kf, d, k) = (6400.0, 160.0, 5.0, 20.0, 2000.0);
     let th = motion(0.05, 0.01);
-    for control in [
-        ControlType::Pvaf,
-        ControlType::Pfav,
-        ControlType::Pvai,
-        ControlType::Piav,
-        ControlType::Pfai,
-        ControlType::Piaf,
-    ] {
+    for control in ControlType::PA {
         let p = params(control, 500.0, (ki, kd, kf, 0.5, 10.0, 1000.0));
         let mut jc = JointControl::new(&p).unwrap();
         let mut plant = Plant {

@@ -46,14 +46,7 @@ fn paper(c: ControlType, p: &SensitivityParams, w: f64) -> C {
 #[test]
 fn table_ii_reproduces_the_printed_sensitivity_functions() {
     let p = SensitivityParams::default();
-    for c in [
-        ControlType::Pvaf,
-        ControlType::Pfav,
-        ControlType::Pvai,
-        ControlType::Piav,
-        ControlType::Pfai,
-        ControlType::Piaf,
-    ] {
+    for c in ControlType::PA {
         for w in default_grid() {
             let (a, b) = (complementary_sensitivity(c, &p, w), paper(c, &p, w));
             assert!(

@@ -3,9 +3,8 @@
 
 use std::f64::consts::PI;
 
-use patwin::figures::{
-    self, FIG3_PERIOD, FIG3_RHOS, FIG5_PERIOD, FIG5_RHOS, FIG7_ENVIRONMENTS, PA_CONTROLS,
-};
+use patwin::control::ControlType;
+use patwin::figures::{self, FIG3_PERIOD, FIG3_RHOS, FIG5_PERIOD, FIG5_RHOS, FIG7_ENVIRONMENTS};
 
 /// Parses CSV text into a header and rows (an empty cell is NaN).
 fn parse(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
@@ -104,14 +103,17 @@ fn fig5_follows_the_closed_form_period_by_period() {
 #[test]
 fn fig7_curves_are_finite_and_low_pass() {
     let (h, rows) = parse(&figures::fig7().csv.to_text());
-    assert_eq!(h.len(), 1 + 4 * PA_CONTROLS.len() * FIG7_ENVIRONMENTS.len());
+    assert_eq!(
+        h.len(),
+        1 + 4 * ControlType::PA.len() * FIG7_ENVIRONMENTS.len()
+    );
     assert!(
         rows.iter().flatten().all(|v| v.is_finite()),
         "every value finite"
     );
     let (lo, hi) = (rows.first().unwrap(), rows.last().unwrap());
     assert!(lo[0] <= 0.011 && hi[0] >= 9000.0);
-    for c in PA_CONTROLS {
+    for c in ControlType::PA {
         for (d, kk) in FIG7_ENVIRONMENTS {
             let name = format!("{}_D{d}_K{kk}", c.name());
             let low = lo[col(&h, &format!("{name}_gain_db"))];

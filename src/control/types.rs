@@ -43,6 +43,17 @@ impl ControlType {
         ControlType::Piaf,
     ];
 
+    /// The six P/A controls, in the paper's order (Table II, Fig. 7 (a)-(f)): the last six of
+    /// [`ControlType::ALL`].
+    pub const PA: [ControlType; 6] = [
+        ControlType::Pvaf,
+        ControlType::Pfav,
+        ControlType::Pvai,
+        ControlType::Piav,
+        ControlType::Pfai,
+        ControlType::Piaf,
+    ];
+
     /// The lowercase name.
     pub fn name(self) -> &'static str {
         match self {

@@ -547,16 +547,6 @@ pub fn fig5() -> Result<Generated, FiguresError> {
     })
 }
 
-/// The six P/A controls of Fig. 7, in the paper's order (a)-(f).
-pub const PA_CONTROLS: [ControlType; 6] = [
-    ControlType::Pvaf,
-    ControlType::Pfav,
-    ControlType::Pvai,
-    ControlType::Piav,
-    ControlType::Pfai,
-    ControlType::Piaf,
-];
-
 /// Points per period 2π/Π of the PASF's comb at which Fig. 7 samples T(jω) inside each bin.
 pub const FIG7_POINTS_PER_COMB: f64 = 8.0;
 
@@ -596,7 +586,7 @@ pub fn fig7() -> Generated {
     let mut gain_panels = Vec::new();
     let mut phase_panels = Vec::new();
     // The 30 curves are independent: compute them on the available cores.
-    let jobs: Vec<(ControlType, f64, f64)> = PA_CONTROLS
+    let jobs: Vec<(ControlType, f64, f64)> = ControlType::PA
         .iter()
         .flat_map(|&c| FIG7_ENVIRONMENTS.iter().map(move |&(d, k)| (c, d, k)))
         .collect();
@@ -635,7 +625,7 @@ pub fn fig7() -> Generated {
             .collect()
     });
     let mut curves = curves.into_iter();
-    for (ci, &c) in PA_CONTROLS.iter().enumerate() {
+    for (ci, &c) in ControlType::PA.iter().enumerate() {
         let letter = (b'a' + ci as u8) as char;
         let mut gp = Panel {
             title: format!("({letter}) {}: gain of T(jω)", c.name().to_uppercase()),

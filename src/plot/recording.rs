@@ -538,10 +538,7 @@ impl<'a> Run<'a> {
                 self.name,
                 self.control.to_uppercase(),
                 self.joints[j],
-                self.path
-                    .file_name()
-                    .map(|f| f.to_string_lossy())
-                    .unwrap_or_default(),
+                self.file_name(),
                 units
             ),
             width: JOINT_SIZE.0,
@@ -549,6 +546,14 @@ impl<'a> Run<'a> {
             cols: 2,
             panels,
         }
+    }
+
+    /// The recording's file name, for figure titles.
+    fn file_name(&self) -> std::borrow::Cow<'_, str> {
+        self.path
+            .file_name()
+            .map(|f| f.to_string_lossy())
+            .unwrap_or_default()
     }
 
     fn contact_figure(&self) -> Figure {
@@ -604,10 +609,7 @@ impl<'a> Run<'a> {
                 "{} ({}): contact forces and safety limits: {}",
                 self.name,
                 self.control.to_uppercase(),
-                self.path
-                    .file_name()
-                    .map(|f| f.to_string_lossy())
-                    .unwrap_or_default()
+                self.file_name()
             ),
             width: CONTACT_SIZE.0,
             height: CONTACT_SIZE.1,
@@ -649,10 +651,7 @@ impl<'a> Run<'a> {
                 "{} ({}): tool path (/task): {}",
                 self.name,
                 self.control.to_uppercase(),
-                self.path
-                    .file_name()
-                    .map(|f| f.to_string_lossy())
-                    .unwrap_or_default()
+                self.file_name()
             ),
             width: TASK_SIZE.0,
             height: TASK_SIZE.1,

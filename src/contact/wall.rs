@@ -82,6 +82,7 @@ pub struct Wall {
     pub hinge: Hinge,
     axis: Unit<Vector3<f64>>,
     rest: f64,
+    /// K r² (N m/rad) and D r² (N m s/rad): the wall in the resisted joint's space.
     stiffness: f64,
     damping: f64,
     inertia: f64,
@@ -259,10 +260,6 @@ impl Wall {
 
     /// Stiffness K r² and damping D r² of the wall in the resisted joint's space.
     pub fn joint_impedance(&self) -> (f64, f64) {
-        let r2 = self.radius * self.radius;
-        (
-            self.params.stiffness_n_per_m * r2,
-            self.params.damping_n_s_per_m * r2,
-        )
+        (self.stiffness, self.damping)
     }
 }

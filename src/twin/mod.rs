@@ -126,6 +126,9 @@ impl Twin {
             }
         }
         let mut world = PhysicsWorld::new();
+        // Rapier's pipeline counters are on by default: per-stage timers and a scan of every
+        // solver-colour bucket each step, about 5 % of a step here. patwin never reads them.
+        world.physics_pipeline.counters.disable();
         world.gravity = Vector::new(0.0, 0.0, params.gravity_z);
         let ip = &mut world.integration_parameters;
         ip.dt = params.ts;

@@ -682,3 +682,34 @@ fn solver_iterations_one_against_four() {
     assert!(past4 < 1e-5, "4 iterations: {past4}");
     assert!(end1.abs() < 1e-6 && end4.abs() < 1e-6);
 }
+
+// ---------------------------------------------------------------------------------------------
+// Colliders
+
+/// The arm never collides with itself (its links overlap at every joint by design), so no two
+/// link colliders ever form a contact pair; a body of the world placed on a link does.
+#[test]
+fn links_meet_the_world_but_not_each_other() {
+    use rapier3d_f64::prelude::{ColliderBuilder, RigidBodyBuilder};
+    let desc = load();
+    let mut twin = Twin::new(&desc, TwinParams::from_description(&desc), &posture(&desc, "c"))
+        .unwrap();
+    twin.step();
+    let links: Vec<_> = twin.handles().colliders.iter().flatten().copied().collect();
+    assert!(links.len() >= 6, "the shipped URDF has collision shapes");
+    assert_eq!(twin.world().narrow_phase.contact_pairs().count(), 0);
+
+    // A fixed 5 cm ball at the centre of link 3 (the U link).
+    let at = twin.link_pose(3).translation.vector;
+    let w = twin.world_mut();
+    let ball_body = w.insert_body(RigidBodyBuilder::fixed().translation([at.x, at.y, at.z].into()));
+    let ball = w.insert_collider(ColliderBuilder::ball(0.05), Some(ball_body));
+    twin.step();
+    let pairs: Vec<_> = twin.world().narrow_phase.contact_pairs().collect();
+    assert!(!pairs.is_empty(), "the ball overlaps the arm");
+    for p in &pairs {
+        assert!(p.collider1 == ball || p.collider2 == ball, "a pair between two links");
+        assert!(links.contains(&p.collider1) || links.contains(&p.collider2));
+    }
+    assert!(pairs.iter().any(|p| p.has_any_active_contact()), "the ball touches a link");
+}

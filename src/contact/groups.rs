@@ -3,8 +3,8 @@
 
 use rapier3d_f64::prelude::{Group, InteractionGroups, InteractionTestMode};
 
-/// Arm links.
-pub const ARM: Group = Group::GROUP_1;
+/// Arm links (the twin's own link group).
+pub const ARM: Group = crate::twin::build::LINK_GROUP;
 /// The tool probe at `tool0`.
 pub const PROBE: Group = Group::GROUP_2;
 /// The wall plate.

@@ -21,6 +21,16 @@ pub struct ArmHandles {
     pub dofs: Vec<usize>,
 }
 
+/// The collision group of the arm's link colliders.
+pub const LINK_GROUP: Group = Group::GROUP_1;
+
+/// Collision groups of a link collider: it meets anything but another link. The multibody's
+/// self-contacts are off as well (see `build_arm`); the groups say it to the broad phase, which
+/// then never pairs two links (ten such pairs cost about 0.7 µs per step in the narrow phase).
+pub fn link_groups() -> InteractionGroups {
+    InteractionGroups::new(LINK_GROUP, Group::ALL.difference(LINK_GROUP), InteractionTestMode::And)
+}
+
 /// A rapier collider of a URDF primitive, positioned in its link frame. URDF cylinders and
 /// capsules run along z; rapier's cylinder runs along y, so it is turned.
 pub fn collider(shape: &Shape) -> ColliderBuilder {
@@ -114,6 +124,7 @@ pub fn build_arm(
             // (see `mass_properties`).
             let shapes = link.collisions.iter().map(shape_in_link).collect();
             let c = ColliderBuilder::compound(shapes)
+                .collision_groups(link_groups())
                 .density(0.0)
                 .friction(0.0)
                 .restitution(0.0);

@@ -134,6 +134,10 @@ impl Twin {
         ip.dt = params.ts;
         ip.num_solver_iterations = params.solver_iterations;
         ip.contact_recycling = false;
+        // No continuous collision detection: at 10 kHz nothing here moves a body's own size in a
+        // step (the tool at 1 m/s moves 0.1 mm, against a 10 mm probe), and rapier would otherwise
+        // test every body for fast motion twice per step.
+        ip.max_ccd_substeps = 0;
         let arm = build::build_arm(&mut world, desc, &params, q0);
         let encoders = params
             .joints

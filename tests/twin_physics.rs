@@ -145,7 +145,10 @@ fn coordinates_set_between_steps_take_effect_at_once() {
     twin.step();
     hold_with(&mut twin, &desc, &model, &zero, 2_000);
     let drift = max_abs_diff(&twin.state().position, &q1);
-    assert!(drift < 1e-6, "drift {drift} rad after the coordinates changed");
+    assert!(
+        drift < 1e-6,
+        "drift {drift} rad after the coordinates changed"
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -728,8 +731,12 @@ fn solver_iterations_one_against_four() {
 fn links_meet_the_world_but_not_each_other() {
     use rapier3d_f64::prelude::{ColliderBuilder, RigidBodyBuilder};
     let desc = load();
-    let mut twin = Twin::new(&desc, TwinParams::from_description(&desc), &posture(&desc, "c"))
-        .unwrap();
+    let mut twin = Twin::new(
+        &desc,
+        TwinParams::from_description(&desc),
+        &posture(&desc, "c"),
+    )
+    .unwrap();
     twin.step();
     let links: Vec<_> = twin.handles().colliders.iter().flatten().copied().collect();
     assert!(links.len() >= 6, "the shipped URDF has collision shapes");
@@ -744,8 +751,14 @@ fn links_meet_the_world_but_not_each_other() {
     let pairs: Vec<_> = twin.world().narrow_phase.contact_pairs().collect();
     assert!(!pairs.is_empty(), "the ball overlaps the arm");
     for p in &pairs {
-        assert!(p.collider1 == ball || p.collider2 == ball, "a pair between two links");
+        assert!(
+            p.collider1 == ball || p.collider2 == ball,
+            "a pair between two links"
+        );
         assert!(links.contains(&p.collider1) || links.contains(&p.collider2));
     }
-    assert!(pairs.iter().any(|p| p.has_any_active_contact()), "the ball touches a link");
+    assert!(
+        pairs.iter().any(|p| p.has_any_active_contact()),
+        "the ball touches a link"
+    );
 }

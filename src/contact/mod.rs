@@ -94,18 +94,16 @@ impl Environment {
             collider.set_collision_groups(groups::arm());
             collider.set_enabled(false);
         }
-        // A compound at the link origin holding the ball at tool0: a collider placed away from
-        // the body origin would make rapier re-diagonalise the link's inertia (see
-        // `twin::build::mass_properties`).
+        // Massless, so it leaves the link's inertia exactly as the twin set it (the vendored
+        // rapier skips massless colliders when it sums a body's mass properties; see
+        // `the_probe_leaves_the_tool_links_inertia_alone`).
         let probe = world.insert_collider(
-            ColliderBuilder::compound(vec![(
-                convert::pose(&tool.origin),
-                SharedShape::ball(PROBE_RADIUS),
-            )])
-            .density(0.0)
-            .friction(0.0)
-            .restitution(0.0)
-            .collision_groups(groups::probe()),
+            ColliderBuilder::ball(PROBE_RADIUS)
+                .position(convert::pose(&tool.origin))
+                .density(0.0)
+                .friction(0.0)
+                .restitution(0.0)
+                .collision_groups(groups::probe()),
             Some(tool_body),
         );
         let wall = match wall {

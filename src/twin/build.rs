@@ -28,7 +28,11 @@ pub const LINK_GROUP: Group = Group::GROUP_1;
 /// self-contacts are off as well (see `build_arm`); the groups say it to the broad phase, which
 /// then never pairs two links (ten such pairs cost about 0.7 µs per step in the narrow phase).
 pub fn link_groups() -> InteractionGroups {
-    InteractionGroups::new(LINK_GROUP, Group::ALL.difference(LINK_GROUP), InteractionTestMode::And)
+    InteractionGroups::new(
+        LINK_GROUP,
+        Group::ALL.difference(LINK_GROUP),
+        InteractionTestMode::And,
+    )
 }
 
 /// A rapier collider of a URDF primitive, positioned in its link frame. URDF cylinders and
@@ -71,11 +75,13 @@ pub fn shape_in_link(shape: &Shape) -> (Pose, SharedShape) {
 /// repeated (or the eigenvalue gaps are tiny in absolute terms), e.g. a solid cylinder along x:
 /// diag(0.000175, 0.0001295, 0.0001295) came out as diag(0.0001295, 0.000175, 0.0001295), which
 /// gave the wrist joints 4 and 6 up to 2 % too little inertia and 40 % too little coupling
-/// (tests/twin_physics.rs, armature and coupling). Rapier also re-diagonalizes a body's inertia
-/// with that function whenever it adds a collider's mass properties that are not exactly zero:
-/// a massless collider away from the body origin is not exactly zero (its centre of mass is its
-/// position), hence the one compound collider per link at the link origin in [`build_arm`]. A
-/// collider attached to an arm link later, away from the link origin, brings the error back.
+/// (tests/twin_physics.rs, armature and coupling). Rapier 0.36 as published also
+/// re-diagonalizes a body's inertia with that function whenever it adds a collider's mass
+/// properties that are not exactly zero, and a massless collider away from the body origin is
+/// not exactly zero (its centre of mass is its position). The vendored rapier skips massless
+/// colliders there (vendor/rapier3d-f64/PATCHED.md); the link colliders are massless compounds
+/// at the link origins in [`build_arm`] either way. A collider with mass attached to an arm
+/// link brings the error back.
 pub fn mass_properties(
     mass: f64,
     com: &nalgebra::Vector3<f64>,

@@ -2,7 +2,7 @@
 //! space along the commanded path (control.md, "Task units") with the nominal model, never at
 //! the measured posture.
 
-use nalgebra::{DMatrix, DVector, Point3, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, Point3, Vector3};
 
 use crate::control::Commands;
 use crate::robot::model::{IkError, IkOptions, NominalModel};
@@ -164,6 +164,8 @@ impl CommandGenerator {
     /// Commands at time `t` (s), one per controlled joint; the commanded tool position is
     /// [`Self::tool_command`]. An error when the tool path leaves the reachable space.
     pub fn at(&mut self, t: f64) -> Result<&[Commands], String> {
+        // The tool position of the commanded angles, where the mapping already has it.
+        let mut tool = None;
         match &mut self.mapping {
             Mapping::Joint(per_joint) => {
                 for (k, ch) in per_joint.iter().enumerate() {
@@ -235,12 +237,15 @@ impl CommandGenerator {
                         f_a: ta[k],
                     };
                 }
+                // The total path's angles are the commanded ones (θp + θa, to rounding), and
+                // its tracked tool position is the forward kinematics there.
+                tool = Some(total.tool);
             }
         }
         for (k, &j) in self.controlled.iter().enumerate() {
             self.q_cmd[j] = self.out[k].theta_p + self.out[k].theta_a;
         }
-        self.tool = self.model.tool_position(&self.q_cmd);
+        self.tool = tool.unwrap_or_else(|| self.model.tool_position(&self.q_cmd));
         Ok(&self.out)
     }
 
@@ -349,6 +354,18 @@ impl Track {
 /// by Cholesky of the normal equations where they are well posed (every tick of a tool path),
 /// by SVD at a singular posture.
 fn least_squares(j: &DMatrix<f64>, rate: &Vector3<f64>) -> DVector<f64> {
+    if j.ncols() == 3 {
+        // Three joints (every shipped tool path): the same normal equations in fixed size,
+        // without the heap.
+        let j3 = Matrix3::from_fn(|r, c| j[(r, c)]);
+        if let Some(x) = (j3 * j3.transpose())
+            .cholesky()
+            .map(|c| j3.transpose() * c.solve(rate))
+            .filter(|x| x.iter().all(|v| v.is_finite()))
+        {
+            return DVector::from_column_slice(x.as_slice());
+        }
+    }
     let b = DVector::from_column_slice(rate.as_slice());
     let normal = if j.ncols() >= j.nrows() {
         // x = Jᵀ (J Jᵀ)⁻¹ b
@@ -383,6 +400,46 @@ mod tests {
         .unwrap();
         let q0 = desc.posture("b").unwrap().to_vec();
         (NominalModel::new(&desc), q0)
+    }
+
+    /// The commanded tool position of a tool path is the forward kinematics of the commanded
+    /// angles θp + θa (it is taken from the tracked solution, not computed again), with and
+    /// without an aperiodic displacement.
+    #[test]
+    fn the_tool_command_is_where_the_commanded_angles_put_the_tool() {
+        let (m, q0) = model();
+        let spec: CommandSpec = serde_json::from_value(serde_json::json!({
+            "units": "task",
+            "position_periodic": {
+                "x": [{"amplitude": 50, "omega_rad_per_s": std::f64::consts::PI}],
+                "y": [{"amplitude": 30, "omega_rad_per_s": std::f64::consts::PI, "phase_rad": 1.0}]
+            },
+            "position_aperiodic": {
+                "z": [{"offset": 20, "amplitude": 20, "omega_rad_per_s": 0.7}]
+            }
+        }))
+        .unwrap();
+        let names: Vec<String> = m.joints().iter().map(|j| j.name.clone()).collect();
+        let controlled = [0, 1, 2];
+        let mut g = CommandGenerator::new(&spec, m.clone(), &q0, &controlled, &names, vec![0.0; 3])
+            .unwrap();
+        let mut worst: f64 = 0.0;
+        let mut aperiodic_seen = false;
+        for k in 0..2_000 {
+            let t = k as f64 * 1e-3;
+            let cmds = g.at(t).unwrap().to_vec();
+            let mut q = q0.clone();
+            for (c, &j) in controlled.iter().enumerate() {
+                q[j] = cmds[c].theta_p + cmds[c].theta_a;
+                aperiodic_seen |= cmds[c].theta_a.abs() > 1e-3;
+            }
+            worst = worst.max((g.tool_command() - m.tool_position(&q)).norm());
+        }
+        assert!(aperiodic_seen, "the aperiodic path moved the joints");
+        assert!(
+            worst < 1e-12,
+            "tool command off the commanded angles by {worst:e} m"
+        );
     }
 
     /// A 50 mm circle at 0.5 Hz, one 0.1 ms tick at a time, then a 20 mm jump (which one

@@ -26,7 +26,7 @@ pub const LINK_GROUP: Group = Group::GROUP_1;
 
 /// Collision groups of a link collider: it meets anything but another link. The multibody's
 /// self-contacts are off as well (see `build_arm`); the groups say it to the broad phase, which
-/// then never pairs two links (ten such pairs cost about 0.7 µs per step in the narrow phase).
+/// then never pairs two links (ten such pairs cost about 0.9 µs per step in the narrow phase).
 pub fn link_groups() -> InteractionGroups {
     InteractionGroups::new(
         LINK_GROUP,

@@ -742,7 +742,7 @@ fn links_meet_the_world_but_not_each_other() {
     assert!(links.len() >= 6, "the shipped URDF has collision shapes");
     assert_eq!(twin.world().narrow_phase.contact_pairs().count(), 0);
 
-    // A fixed 5 cm ball at the centre of link 3 (the U link).
+    // A fixed ball of 5 cm radius at the origin of link 3 (the U link).
     let at = twin.link_pose(3).translation.vector;
     let w = twin.world_mut();
     let ball_body = w.insert_body(RigidBodyBuilder::fixed().translation([at.x, at.y, at.z].into()));

@@ -59,8 +59,8 @@ fn twin_step(c: &mut Criterion) {
     );
 }
 
-/// The floor rapier 0.36 itself sets for this arm: the same six-joint multibody with no
-/// colliders, no friction and no joint limits (the mass-matrix rebuild, forward kinematics and
+/// The floor rapier (the vendored, patched 0.36.1) sets for this arm: the same six-joint
+/// multibody with no colliders, no friction and no joint limits (the mass-matrix rebuild, forward kinematics and
 /// solver set-up that every step pays). Not a configuration patwin runs; it says how much of
 /// `twin_step` is the twin's own choices (colliders, friction, limits).
 fn rapier_floor(c: &mut Criterion) {

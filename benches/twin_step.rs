@@ -60,9 +60,9 @@ fn twin_step(c: &mut Criterion) {
 }
 
 /// The floor rapier (the vendored, patched 0.36.1) sets for this arm: the same six-joint
-/// multibody with no colliders, no friction and no joint limits (the mass-matrix rebuild, forward kinematics and
-/// solver set-up that every step pays). Not a configuration patwin runs; it says how much of
-/// `twin_step` is the twin's own choices (colliders, friction, limits).
+/// multibody with no colliders, no friction and no joint limits (the mass-matrix rebuild,
+/// forward kinematics and solver set-up that every step pays). Not a configuration patwin runs;
+/// it says how much of `twin_step` is the twin's own choices (colliders, friction, limits).
 fn rapier_floor(c: &mut Criterion) {
     use rapier3d_f64::prelude::JointAxesMask;
     let (desc, q0, currents) = arm(0.0);

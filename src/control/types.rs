@@ -45,14 +45,15 @@ impl ControlType {
 
     /// The six P/A controls, in the paper's order (Table II, Fig. 7 (a)-(f)): the last six of
     /// [`ControlType::ALL`].
-    pub const PA: [ControlType; 6] = [
-        ControlType::Pvaf,
-        ControlType::Pfav,
-        ControlType::Pvai,
-        ControlType::Piav,
-        ControlType::Pfai,
-        ControlType::Piaf,
-    ];
+    pub const PA: [ControlType; 6] = {
+        let mut pa = [ControlType::Pvaf; 6];
+        let mut i = 0;
+        while i < 6 {
+            pa[i] = Self::ALL[3 + i];
+            i += 1;
+        }
+        pa
+    };
 
     /// The lowercase name.
     pub fn name(self) -> &'static str {

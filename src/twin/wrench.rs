@@ -1,0 +1,52 @@
+//! The joint torques of a force on the arm, from the twin's true kinematics: `τ = Jᵀ(p)·f`.
+//!
+//! For a force `f` (N, world axes) acting at the world point `p` (m) on link `link`, each
+//! revolute joint `j` between the base and that link feels `τ_j = a_j · ((p - o_j) × f)` (N m),
+//! with `a_j` the joint's world axis and `o_j` a point on it, both read from the rapier bodies
+//! of the step just taken. Joints beyond the link feel nothing. This is the exact transpose of
+//! the geometric Jacobian of the point, not a magnitude times a lever.
+
+use nalgebra::{Point3, Vector3};
+use rapier3d_f64::prelude::*;
+
+use crate::twin::{Twin, convert};
+
+impl Twin {
+    /// World axis `a_j` and origin `o_j` of joint `j` (0-based) at the current state.
+    pub fn joint_axis(&self, j: usize) -> (Vector3<f64>, Point3<f64>) {
+        let mb = self
+            .world
+            .multibody_joints
+            .get_multibody(self.arm.multibody)
+            .expect("the arm's multibody exists");
+        let link = mb.link(j + 1).expect("one link per joint");
+        let parent = self.world.bodies[self.arm.bodies[j]].position();
+        let frame1 = link.joint().data.local_frame1;
+        let axis = parent.rotation * (frame1.rotation * Vector::X);
+        let origin = parent.transform_point(frame1.translation);
+        (
+            convert::to_na_vector(axis),
+            Point3::from(convert::to_na_vector(origin)),
+        )
+    }
+
+    /// Adds to `tau` (one entry per joint, N m) the joint torques of the force `force` (N,
+    /// world) acting at `point` (m, world) on link `link` (0 = base, which no joint feels).
+    pub fn add_joint_torques_of_force(
+        &self,
+        link: usize,
+        point: &Point3<f64>,
+        force: &Vector3<f64>,
+        tau: &mut [f64],
+    ) {
+        for (j, t) in tau.iter_mut().enumerate().take(link.min(self.dof())) {
+            let (a, o) = self.joint_axis(j);
+            *t += a.dot(&(point - o).cross(force));
+        }
+    }
+
+    /// Index of the link (0 = base) whose rapier body is `body`, if it is one of the arm's.
+    pub fn link_of_body(&self, body: RigidBodyHandle) -> Option<usize> {
+        self.arm.bodies.iter().position(|&h| h == body)
+    }
+}

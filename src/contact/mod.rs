@@ -5,6 +5,7 @@ pub mod force;
 pub mod groups;
 pub mod operator;
 pub mod safety;
+pub mod truth;
 pub mod wall;
 
 use nalgebra::{Isometry3, Point3, Unit};

@@ -6,8 +6,8 @@
 //! the recorder counts how often it had to. The file is finalized (summary, statistics, chunk
 //! indexes) by [`Recorder::finish`], and by `Drop` when a run ends early (error, panic).
 //!
-//! Topics: `/joints`, `/pa`, `/command`, `/task`, `/contact` every tick (schemas `patwin.Joints`,
-//! `patwin.Pa`, ..., see [`schema`]); `/tf` (`foxglove.FrameTransforms`) on ticks that carry
+//! Topics: `/joints`, `/pa`, `/truth`, `/command`, `/task`, `/contact` every tick (schemas
+//! `patwin.Joints`, `patwin.Pa` (also `/truth`), ..., see [`schema`]); `/tf` (`foxglove.FrameTransforms`) on ticks that carry
 //! poses; `/robot_description` (`std_msgs/String`, ROS 1 encoding, field `data` = the URDF) and
 //! `/scene` (`foxglove.SceneUpdate`) at t = 0, `/scene` again on [`Recorder::update_scene`].
 //! Metadata records `scenario` (`json`) and `patwin` (`version`). Log time = publish time =
@@ -50,12 +50,16 @@ pub mod topics {
     pub const TF: &str = "/tf";
     pub const ROBOT_DESCRIPTION: &str = "/robot_description";
     pub const SCENE: &str = "/scene";
+    /// The twin's truth beside `/pa` (schema `patwin.Pa`): true angle, velocity and external
+    /// reaction torque, separated by a PASF outside the control loop.
+    pub const TRUTH: &str = "/truth";
     /// The topics written on every tick.
-    pub const EVERY_TICK: [&str; 5] = [JOINTS, PA, COMMAND, TASK, CONTACT];
+    pub const EVERY_TICK: [&str; 6] = [JOINTS, PA, TRUTH, COMMAND, TASK, CONTACT];
     /// Every topic of the contract.
-    pub const ALL: [&str; 8] = [
+    pub const ALL: [&str; 9] = [
         JOINTS,
         PA,
+        TRUTH,
         COMMAND,
         TASK,
         CONTACT,
@@ -270,9 +274,33 @@ impl Recorder {
             links,
         } = self.shape;
         let j = &tick.joints;
-        let p = &tick.pa;
         let c = &tick.command;
-        let widths: [(&str, usize, usize); 21] = [
+        let pa_widths = |name: &'static str, p: &PaSample| {
+            [
+                ("position", p.position.len()),
+                ("position_periodic", p.position_periodic.len()),
+                ("position_aperiodic", p.position_aperiodic.len()),
+                ("velocity", p.velocity.len()),
+                ("velocity_periodic", p.velocity_periodic.len()),
+                ("velocity_aperiodic", p.velocity_aperiodic.len()),
+                ("force", p.force.len()),
+                ("force_periodic", p.force_periodic.len()),
+                ("force_aperiodic", p.force_aperiodic.len()),
+            ]
+            .map(|(field, len)| (name, field, len))
+        };
+        for (topic, field, len) in pa_widths("pa", &tick.pa)
+            .into_iter()
+            .chain(pa_widths("truth", &tick.truth))
+        {
+            if len != controlled {
+                return Err(self.invalid(format!(
+                    "tick at {} ns: {topic}.{field} has {len} values, expected {controlled}",
+                    tick.time_ns
+                )));
+            }
+        }
+        let widths: [(&str, usize, usize); 12] = [
             ("joints.position", j.position.len(), joints),
             ("joints.velocity", j.velocity.len(), joints),
             (
@@ -282,31 +310,6 @@ impl Recorder {
             ),
             ("joints.torque", j.torque.len(), joints),
             ("joints.current", j.current.len(), joints),
-            ("pa.position", p.position.len(), controlled),
-            (
-                "pa.position_periodic",
-                p.position_periodic.len(),
-                controlled,
-            ),
-            (
-                "pa.position_aperiodic",
-                p.position_aperiodic.len(),
-                controlled,
-            ),
-            ("pa.velocity", p.velocity.len(), controlled),
-            (
-                "pa.velocity_periodic",
-                p.velocity_periodic.len(),
-                controlled,
-            ),
-            (
-                "pa.velocity_aperiodic",
-                p.velocity_aperiodic.len(),
-                controlled,
-            ),
-            ("pa.force", p.force.len(), controlled),
-            ("pa.force_periodic", p.force_periodic.len(), controlled),
-            ("pa.force_aperiodic", p.force_aperiodic.len(), controlled),
             (
                 "command.position_periodic",
                 c.position_periodic.len(),

@@ -80,6 +80,10 @@ pub struct Tick {
     pub time_ns: u64,
     pub joints: JointsSample,
     pub pa: PaSample,
+    /// The estimates' truth, topic `/truth`: the same fields from the twin (true angle, true
+    /// velocity, true external reaction torque from the engine's contact forces through Jᵀ),
+    /// separated by a PASF outside the loop, sampled at the instant the controller sensed.
+    pub truth: PaSample,
     pub command: CommandSample,
     pub task: TaskSample,
     pub contact: ContactSample,

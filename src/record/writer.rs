@@ -15,7 +15,7 @@ use mcap::{Compression, McapError, WriteOptions};
 use super::schema::{
     self, Command, Contact, Joints, Pa, SchemaDef, Task, TfLayout, custom_schema, foxglove_schema,
 };
-use super::tick::{SceneEntity, Tick};
+use super::tick::{PaSample, SceneEntity, Tick};
 use super::{RecordError, RecorderConfig, topics};
 
 /// What the simulation thread sends to the recorder thread. Ticks go in batches
@@ -54,7 +54,8 @@ const CONTACT: usize = 4;
 const TF: usize = 5;
 const ROBOT_DESCRIPTION: usize = 6;
 const SCENE: usize = 7;
-const N_CHANNELS: usize = 8;
+const TRUTH: usize = 8;
+const N_CHANNELS: usize = 9;
 
 pub(crate) struct Sink {
     writer: mcap::Writer<BufWriter<File>>,
@@ -64,6 +65,7 @@ pub(crate) struct Sink {
     buf: Vec<u8>,
     joints_msg: Joints,
     pa_msg: Pa,
+    truth_msg: Pa,
     command_msg: Command,
     tf_layout: TfLayout,
     tf_msg: FrameTransforms,
@@ -75,6 +77,19 @@ pub(crate) struct Sink {
 fn refill(dst: &mut Vec<f64>, src: &[f64]) {
     dst.clear();
     dst.extend_from_slice(src);
+}
+
+/// Refills a `patwin.Pa` message (`/pa` or `/truth`) from a tick's sample.
+fn refill_pa(msg: &mut Pa, p: &PaSample) {
+    refill(&mut msg.position, &p.position);
+    refill(&mut msg.position_periodic, &p.position_periodic);
+    refill(&mut msg.position_aperiodic, &p.position_aperiodic);
+    refill(&mut msg.velocity, &p.velocity);
+    refill(&mut msg.velocity_periodic, &p.velocity_periodic);
+    refill(&mut msg.velocity_aperiodic, &p.velocity_aperiodic);
+    refill(&mut msg.force, &p.force);
+    refill(&mut msg.force_periodic, &p.force_periodic);
+    refill(&mut msg.force_aperiodic, &p.force_aperiodic);
 }
 
 /// An `mcap` error as text, with the underlying I/O error (the `mcap` message alone does not say
@@ -138,6 +153,10 @@ impl Sink {
                 joint: cfg.controlled_joints.clone(),
                 ..Pa::default()
             },
+            truth_msg: Pa {
+                joint: cfg.controlled_joints.clone(),
+                ..Pa::default()
+            },
             command_msg: Command::default(),
             tf_layout,
             tf_msg,
@@ -160,6 +179,7 @@ impl Sink {
                 schema::robot_description_schema(),
             ),
             (SCENE, topics::SCENE, foxglove_schema::<SceneUpdate>()),
+            (TRUTH, topics::TRUTH, custom_schema::<Pa>()),
         ];
         for (slot, topic, def) in defs {
             let schema_id = sink
@@ -244,18 +264,15 @@ impl Sink {
         result?;
 
         let mut pa = std::mem::take(&mut self.pa_msg);
-        let p = &tick.pa;
-        refill(&mut pa.position, &p.position);
-        refill(&mut pa.position_periodic, &p.position_periodic);
-        refill(&mut pa.position_aperiodic, &p.position_aperiodic);
-        refill(&mut pa.velocity, &p.velocity);
-        refill(&mut pa.velocity_periodic, &p.velocity_periodic);
-        refill(&mut pa.velocity_aperiodic, &p.velocity_aperiodic);
-        refill(&mut pa.force, &p.force);
-        refill(&mut pa.force_periodic, &p.force_periodic);
-        refill(&mut pa.force_aperiodic, &p.force_aperiodic);
+        refill_pa(&mut pa, &tick.pa);
         let result = self.write_msg(PA, t, &pa);
         self.pa_msg = pa;
+        result?;
+
+        let mut truth = std::mem::take(&mut self.truth_msg);
+        refill_pa(&mut truth, &tick.truth);
+        let result = self.write_msg(TRUTH, t, &truth);
+        self.truth_msg = truth;
         result?;
 
         let mut command = std::mem::take(&mut self.command_msg);

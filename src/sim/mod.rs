@@ -7,6 +7,7 @@
 
 pub mod objectives;
 pub mod summary;
+pub mod truth;
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -21,8 +22,13 @@ use crate::record::tick::{
 use crate::record::{Recorder, RecorderConfig};
 use crate::scenario::Setup;
 
-pub use objectives::{Evaluator, Kind, Objective, Part};
-pub use summary::{Ending, SafetySummary, Summary, TickCost};
+pub use objectives::{Evaluator, EvaluatorSpec, Grade, Kind, Objective, Part, Signals, Verdict};
+pub use summary::{Ending, JointSaturation, SafetySummary, Summary, TickCost};
+pub use truth::{ErrorStats, EstimatorErrors, EstimatorGrader, TruthObserver};
+
+/// A joint whose current sits at its limit for more than this fraction of the ticks gets a
+/// warning in the summary: its response is clipped, not controlled.
+pub const SATURATION_WARNING: f64 = 0.01;
 
 /// A joint moving faster than its velocity limit times this margin ends the run as diverged.
 pub const VELOCITY_MARGIN: f64 = 1.5;
@@ -89,19 +95,32 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
         .collect();
     let theta0: Vec<f64> = setup.controlled.iter().map(|&j| setup.q0[j]).collect();
     let preload = setup.commands.preload().to_vec();
-    let mut evaluator = Evaluator::new(
-        s.control.control_type,
-        &controlled_names,
-        &imp,
-        &theta0,
-        &preload,
+    let mut evaluator = Evaluator::new(&EvaluatorSpec {
+        control: s.control.control_type,
+        joints: &controlled_names,
+        impedance: &imp,
+        theta0: &theta0,
+        preload: &preload,
         ts,
         steady_from,
-        setup.duration_s,
-        &s.events_s,
-        setup.commands.arc_radius(),
-    )
+        end: setup.duration_s,
+        events: &s.events_s,
+        arc_radius: setup.commands.arc_radius(),
+        threshold: objectives::DEFAULT_THRESHOLD,
+    })
     .ok();
+    let mut truth = TruthObserver::new(pasf, ts, m).ok();
+    let mut estimates = vec![Signals::default(); m];
+    let mut estimator_grader = EstimatorGrader::new(m, steady_from);
+    let mut tau_ext = vec![0.0; n];
+    let current_limits: Vec<f64> = setup
+        .twin
+        .params()
+        .joints
+        .iter()
+        .map(|p| p.motor.current_limit)
+        .collect();
+    let mut saturated_ticks = vec![0u64; n];
 
     let mut recorder = None;
     let mut ending = Ending::Completed;
@@ -170,9 +189,50 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
                 currents[j] = out.current;
                 ticks.push(out);
             }
+            // Truth at the sensing instant, beside the estimates: the true state now and the
+            // external torques of the step that led here (what the RTOB saw).
+            tau_ext.iter_mut().for_each(|x| *x = 0.0);
+            setup
+                .environment
+                .add_external_joint_torques(&setup.twin, &mut tau_ext);
+            let st = setup.twin.state();
+            if let Some(tr) = &mut truth {
+                let c = &setup.controlled;
+                let signals = tr.observe(
+                    t,
+                    c.iter().map(|&j| st.position[j]),
+                    c.iter().map(|&j| st.velocity[j]),
+                    c.iter().map(|&j| -tau_ext[j]),
+                );
+                for (e, &j) in estimates.iter_mut().zip(c) {
+                    let x = &ticks[j];
+                    *e = Signals {
+                        theta: x.theta,
+                        theta_p: x.theta_p,
+                        theta_a: x.theta_a,
+                        v: x.v,
+                        v_p: x.v_p,
+                        v_a: x.v_a,
+                        f: x.f,
+                        f_p: x.f_p,
+                        f_a: x.f_a,
+                    };
+                }
+                let running = !setup.twin.is_stopped();
+                if let Some(ev) = &mut evaluator {
+                    ev.push(t, cmds, signals, &estimates, running);
+                }
+                estimator_grader.push(t, signals, &estimates, running);
+            }
             let t1 = Instant::now();
             // Actuate and step.
             setup.twin.set_currents(&currents);
+            for (j, count) in saturated_ticks.iter_mut().enumerate() {
+                let i = setup.twin.state().current[j];
+                if !setup.twin.is_stopped() && i.abs() >= current_limits[j] {
+                    *count += 1;
+                }
+            }
             let tool_shift = setup.commands.tool_command() - tool_start;
             setup.environment.before_step(&mut setup.twin, tool_shift);
             setup.twin.step();
@@ -204,14 +264,12 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
                     setup.twin.time()
                 ));
             }
-            // Objectives and recording.
-            if let Some(ev) = &mut evaluator {
-                ev.push(t, cmds, &ticks, &setup.controlled);
-            }
+            // Recording.
             if record_ticks {
                 let tick = make_tick(
                     &setup,
                     &ticks,
+                    truth.as_ref().map(|t| t.signals()).unwrap_or(&[]),
                     cmds,
                     &forces,
                     k % tf_every == 0 || matches!(ending, Ending::Diverged(_)),
@@ -276,6 +334,42 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
         wall: s.safety.wall,
         note: safety_note(&setup),
     };
+    let saturation: Vec<JointSaturation> = names
+        .iter()
+        .zip(&saturated_ticks)
+        .map(|(name, &ticks)| JointSaturation {
+            joint: name.clone(),
+            ticks,
+            fraction: if steps > 0 {
+                ticks as f64 / steps as f64
+            } else {
+                0.0
+            },
+        })
+        .collect();
+    let mut warnings: Vec<String> = saturation
+        .iter()
+        .filter(|x| x.fraction > SATURATION_WARNING)
+        .map(|x| {
+            format!(
+                "{} at its current limit {:.1} % of the time: its response is clipped",
+                x.joint,
+                100.0 * x.fraction
+            )
+        })
+        .collect();
+    let objectives = evaluator
+        .as_ref()
+        .map(|e| e.objectives())
+        .unwrap_or_default();
+    let objectives_note = match &evaluator {
+        None => Some("the objectives could not be set up (invalid impedance gains)".into()),
+        Some(e) if objectives.is_empty() => e.empty_reason(sim_seconds),
+        Some(_) => None,
+    };
+    if let Some(note) = &objectives_note {
+        warnings.push(format!("no objectives: {note}"));
+    }
     Summary {
         scenario: s.name.clone(),
         control: s.control.control_type.to_string(),
@@ -293,7 +387,11 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
         protective_stop: trip,
         safety,
         ending,
-        objectives: evaluator.map(|e| e.objectives()).unwrap_or_default(),
+        objectives,
+        objectives_note,
+        estimators: estimator_grader.errors(&controlled_names),
+        saturation,
+        warnings,
         recording: recording.flatten(),
         tick_us: opts.measure.then(|| median_costs(&mut costs)),
     }
@@ -389,6 +487,7 @@ fn scene(setup: &Setup) -> Vec<SceneEntity> {
 fn make_tick(
     setup: &Setup,
     ticks: &[JointTick],
+    truth: &[Signals],
     cmds: &[Commands],
     forces: &crate::contact::ContactForces,
     with_poses: bool,
@@ -439,6 +538,17 @@ fn make_tick(
             force: sel(&|x| x.f),
             force_periodic: sel(&|x| x.f_p),
             force_aperiodic: sel(&|x| x.f_a),
+        },
+        truth: PaSample {
+            position: truth.iter().map(|x| x.theta).collect(),
+            position_periodic: truth.iter().map(|x| x.theta_p).collect(),
+            position_aperiodic: truth.iter().map(|x| x.theta_a).collect(),
+            velocity: truth.iter().map(|x| x.v).collect(),
+            velocity_periodic: truth.iter().map(|x| x.v_p).collect(),
+            velocity_aperiodic: truth.iter().map(|x| x.v_a).collect(),
+            force: truth.iter().map(|x| x.f).collect(),
+            force_periodic: truth.iter().map(|x| x.f_p).collect(),
+            force_aperiodic: truth.iter().map(|x| x.f_a).collect(),
         },
         command: CommandSample {
             mode: first.mode.name(),

@@ -1,41 +1,89 @@
-//! The control objectives of Table I, evaluated from a run: for each controlled joint, the
-//! periodic and the aperiodic objective of its control type, over the steady window (from the
-//! end of start-up plus two PASF periods to the end, leaving out the first 0.5 s after each
-//! edge of an aperiodic event) and over the aperiodic events (each without its first 0.5 s).
+//! The control objectives of Table I, graded from a run twice: from the twin's **truth** (true
+//! angle, true external joint torque, separated by a PASF outside the loop) and from the
+//! controller's own **estimates** (encoder angle, RTOB, the loop's PASFs). The verdict comes
+//! from the truth.
 //!
-//! Errors are in joint space, of the P/A parts the controller itself separates:
-//! - velocity (position) objective: `θ_x^cmd - θ̂_x` (rad);
-//! - force objective: `f_x^cmd - f̂_x` (N m);
-//! - impedance objective: `(θ_x^cmd - Hv⁻¹ f̂_x) - θ̂_x` (rad), Hv⁻¹ in position form
-//!   `1/(Jv s² + Dv s + Kv)`: the distance from the motion the impedance prescribes.
+//! A P/A control has two objectives per joint, on the periodic and on the aperiodic part; a
+//! conventional control has one, on the whole signal (it separates nothing). Each is graded
+//! over the steady window (from the end of start-up plus two PASF periods to the end, leaving
+//! out the first [`SETTLE_S`] after each edge of an aperiodic event) and over each aperiodic
+//! event (without its first [`SETTLE_S`]), and only while the arm runs (not after a protective
+//! stop).
 //!
-//! For a conventional control both parts carry its single objective. The relative error divides
-//! the RMS error by the RMS of the commanded motion or force (the command minus the initial
-//! posture or the wall's preload, or the prescribed impedance motion); it is absent when that
-//! reference is zero.
+//! Errors, joint space, of the part `x` the objective is about:
+//! - velocity objective, graded in position as the paper does ("position control equivalent
+//!   to the velocity control"): `θ_x^cmd − θ_x` (rad);
+//! - force objective: `f_x^cmd − f_x` (N m);
+//! - impedance objective, as the paper plots it (Section IV-A: "the position command signals
+//!   for the impedance controls were calculated from the force responses and the virtual
+//!   impedance parameters"): the angle the impedance prescribes, `θ_x^cmd − Hv⁻¹ f_x` with
+//!   `Hv⁻¹ = 1/(Jv s² + Dv s + Kv)` in position form, against the angle response:
+//!   `(θ_x^cmd − Hv⁻¹ f_x) − θ_x` (rad).
+//!
+//! The relative error divides the RMS error by the RMS of a reference, named in
+//! [`Objective::reference`]:
+//! - a command that moves or pushes: the commanded motion or force (the command minus the
+//!   initial angle, or minus the wall's preload for a periodic force);
+//! - an impedance: the prescribed motion `θ_x^cmd − Hv⁻¹ f_x − θ0`;
+//! - a command that holds still (velocity 0 or force 0 while the operator moves the arm): what
+//!   the disturbance would do under the joint's virtual impedance, which is what the other
+//!   part of the P/A law (or a conventional impedance control) would let it do. For a zero
+//!   velocity: the motion `Hv⁻¹ f_x`; for a zero force: the force `Hv θ_x = Jv θ̈_x + Dv θ̇_x +
+//!   Kv θ_x`. Without impedance gains such an objective has no reference and no verdict.
 
 use serde::Serialize;
 
-use crate::control::{Commands, ControlError, ControlType, ImpedanceFilter, JointTick};
+use crate::control::{Commands, ControlError, ControlType, ImpedanceFilter};
 
-/// Which quantity an objective is about.
+/// Relative RMS error an objective must stay within to pass (the issue's target; see the
+/// README's verify table for the bounds that physics sets instead).
+pub const DEFAULT_THRESHOLD: f64 = 0.05;
+
+/// Time after each edge of an aperiodic event that the objectives leave out (s): the
+/// controller's own settling after a step of the command or of the environment.
+pub const SETTLE_S: f64 = 0.5;
+
+/// Which quantity an objective is about (Table I).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Kind {
+    /// Graded in position (the command's integral), as the paper does.
     Velocity,
     Force,
     Impedance,
 }
 
-/// Periodic or aperiodic.
+impl Kind {
+    fn name(self) -> &'static str {
+        match self {
+            Kind::Velocity => "position",
+            Kind::Force => "force",
+            Kind::Impedance => "impedance",
+        }
+    }
+}
+
+/// Periodic, aperiodic, or the whole signal (conventional controls).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Part {
     Periodic,
     Aperiodic,
+    Whole,
 }
 
-/// Table I: the objectives (periodic, aperiodic) of a control type.
+impl Part {
+    fn name(self) -> &'static str {
+        match self {
+            Part::Periodic => "periodic",
+            Part::Aperiodic => "aperiodic",
+            Part::Whole => "whole",
+        }
+    }
+}
+
+/// Table I: the objectives (periodic, aperiodic) of a control type; for a conventional
+/// control both are its one objective.
 pub fn kinds(c: ControlType) -> (Kind, Kind) {
     use Kind::{Force as F, Impedance as I, Velocity as V};
     match c {
@@ -51,27 +99,82 @@ pub fn kinds(c: ControlType) -> (Kind, Kind) {
     }
 }
 
-/// One evaluated objective (the summary's `objectives` entries).
+/// One joint's signals in one tick, whole and separated: the controller's estimates or the
+/// twin's truth. Angles in rad, velocities in rad/s, reaction torques in N m (positive when
+/// they oppose positive motion, eq. 38).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Signals {
+    pub theta: f64,
+    pub theta_p: f64,
+    pub theta_a: f64,
+    pub v: f64,
+    pub v_p: f64,
+    pub v_a: f64,
+    pub f: f64,
+    pub f_p: f64,
+    pub f_a: f64,
+}
+
+impl Signals {
+    /// (angle, velocity, reaction torque) of a part.
+    fn part(&self, p: Part) -> (f64, f64, f64) {
+        match p {
+            Part::Periodic => (self.theta_p, self.v_p, self.f_p),
+            Part::Aperiodic => (self.theta_a, self.v_a, self.f_a),
+            Part::Whole => (self.theta, self.v, self.f),
+        }
+    }
+}
+
+/// Pass or fail of an objective graded from the truth.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Verdict {
+    Pass,
+    Fail,
+    /// No reference to compare the error with (nothing commanded, no impedance gains).
+    Ungraded,
+}
+
+/// The errors of one objective from one source (truth or estimate).
 #[derive(Debug, Clone, Serialize)]
-pub struct Objective {
-    /// e.g. "joint_1_s periodic velocity".
-    pub name: String,
-    pub joint: String,
-    pub part: Part,
-    pub kind: Kind,
-    /// "steady" (from `from_s` to the end) or "event" (an aperiodic event without its first 0.5 s).
-    pub window: String,
-    pub from_s: f64,
-    pub until_s: f64,
+pub struct Grade {
+    /// RMS error (`units`).
     pub rms_error: f64,
+    /// Largest error (`units`).
     pub max_error: f64,
-    /// RMS of the reference the error is compared with.
+    /// RMS of the reference (`units`).
     pub reference_rms: f64,
     /// `rms_error / reference_rms`, when the reference is not zero.
     pub relative_rms_error: Option<f64>,
+}
+
+/// One evaluated objective (the summary's `objectives` entries).
+#[derive(Debug, Clone, Serialize)]
+pub struct Objective {
+    /// e.g. "joint_1_s periodic position".
+    pub name: String,
+    pub joint: String,
+    pub part: Part,
+    /// Table I's objective ("velocity" is graded as the position it integrates to).
+    pub kind: Kind,
+    /// "steady" (from `from_s` to the end) or "event" (an aperiodic event without its first
+    /// 0.5 s).
+    pub window: String,
+    pub from_s: f64,
+    pub until_s: f64,
+    /// What the relative error divides by.
+    pub reference: &'static str,
+    /// Graded from the twin's truth: the verdict's source.
+    pub truth: Grade,
+    /// Graded from the controller's estimates (what the controller believes it achieved).
+    pub estimate: Grade,
+    /// Relative RMS error the truth must stay within.
+    pub threshold: f64,
+    pub verdict: Verdict,
     /// "rad" or "N m".
     pub units: &'static str,
-    /// The same errors along the tool's arc (mm or N), for commands stated along an arc.
+    /// The truth's errors along the tool's arc (mm or N), for commands stated along an arc.
     pub task: Option<TaskError>,
 }
 
@@ -80,135 +183,275 @@ pub struct Objective {
 pub struct TaskError {
     pub rms_error: f64,
     pub max_error: f64,
+    pub reference_rms: f64,
     /// "mm" or "N".
     pub units: &'static str,
 }
+
+/// RMS of a reference below which it counts as zero (rad or N m): a command that holds
+/// still.
+const ZERO_REFERENCE: f64 = 1e-9;
 
 #[derive(Debug, Clone, Default)]
 struct Acc {
     n: u64,
     sum_sq: f64,
     max: f64,
+    /// The command's reference and the fallback for a command that holds still.
     ref_sq: f64,
+    alt_sq: f64,
 }
 
 impl Acc {
-    fn add(&mut self, e: f64, r: f64) {
+    fn add(&mut self, e: f64, r: f64, alt: f64) {
         self.n += 1;
         self.sum_sq += e * e;
         self.max = self.max.max(e.abs());
         self.ref_sq += r * r;
+        self.alt_sq += alt * alt;
+    }
+
+    /// The grade against the command's reference, or against the fallback `alt` when the
+    /// command held still over the window.
+    fn grade(&self, alt: Reference) -> (Grade, bool) {
+        let n = self.n.max(1) as f64;
+        let rms = (self.sum_sq / n).sqrt();
+        let mut reference = (self.ref_sq / n).sqrt();
+        let still = reference < ZERO_REFERENCE;
+        if still {
+            reference = match alt {
+                Reference::None => 0.0,
+                _ => (self.alt_sq / n).sqrt(),
+            };
+        }
+        let grade = Grade {
+            rms_error: rms,
+            max_error: self.max,
+            reference_rms: reference,
+            relative_rms_error: (reference > ZERO_REFERENCE).then(|| rms / reference),
+        };
+        (grade, still)
     }
 }
 
+/// How a tracker's reference is formed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Reference {
+    /// The command minus an offset (initial angle or preload).
+    Command,
+    /// The prescribed impedance motion minus the initial angle.
+    Impedance,
+    /// A zero velocity command: the motion `Hv⁻¹ f` the disturbance would cause.
+    YieldMotion,
+    /// A zero force command: the force `Hv θ` the motion would meet.
+    ResistForce,
+    /// Nothing to compare with.
+    None,
+}
+
+impl Reference {
+    fn describe(self, kind: Kind) -> &'static str {
+        match (self, kind) {
+            (Reference::Command, Kind::Force) => "commanded force (minus the wall's preload)",
+            (Reference::Command, _) => "commanded motion (command minus the initial angle)",
+            (Reference::Impedance, _) => {
+                "prescribed impedance motion (command - Hv^-1 f - initial angle)"
+            }
+            (Reference::YieldMotion, _) => {
+                "motion the disturbance would cause under the virtual impedance (Hv^-1 f)"
+            }
+            (Reference::ResistForce, _) => {
+                "force the motion would meet under the virtual impedance (Hv theta)"
+            }
+            (Reference::None, _) => "none (nothing commanded, no impedance gains)",
+        }
+    }
+}
+
+/// One source's state of a tracker: its impedance filter, previous velocity, windows.
+#[derive(Debug, Clone)]
+struct Source {
+    imp: Option<ImpedanceFilter>,
+    v_prev: Option<f64>,
+    windows: Vec<Acc>,
+}
+
+#[derive(Debug, Clone)]
 struct Tracker {
-    joint: String,
+    joint: usize,
     part: Part,
     kind: Kind,
-    imp: Option<ImpedanceFilter>,
+    /// The reference when the command holds still over a window.
+    fallback: Reference,
     /// Constant subtracted from the command for the reference (initial angle or preload).
     offset: f64,
-    windows: Vec<(String, f64, f64, Acc)>,
+    gains: ImpedanceGains,
+    /// [truth, estimate].
+    sources: [Source; 2],
+}
+
+/// Gains an impedance objective needs: (Jv, Dv, Kv).
+pub type ImpedanceGains = (f64, f64, f64);
+
+/// What the evaluator needs to know of a run.
+#[derive(Debug, Clone)]
+pub struct EvaluatorSpec<'a> {
+    pub control: ControlType,
+    /// Names of the controlled joints.
+    pub joints: &'a [String],
+    /// Virtual impedance per controlled joint (zeros where there is none).
+    pub impedance: &'a [ImpedanceGains],
+    /// Initial angle per controlled joint (rad).
+    pub theta0: &'a [f64],
+    /// The wall's preload per controlled joint (N m).
+    pub preload: &'a [f64],
+    pub ts: f64,
+    pub steady_from: f64,
+    pub end: f64,
+    pub events: &'a [[f64; 2]],
+    /// Metres (and newtons) per joint unit for the task-space figures.
+    pub arc_radius: Option<f64>,
+    pub threshold: f64,
 }
 
 /// Accumulates the objectives tick by tick (no allocation per tick).
 pub struct Evaluator {
     trackers: Vec<Tracker>,
+    names: Vec<String>,
+    /// (window name, from, until) shared by every tracker.
+    windows: Vec<(&'static str, f64, f64)>,
     arc_radius: Option<f64>,
     events: Vec<[f64; 2]>,
+    ts: f64,
+    threshold: f64,
+    steady_from: f64,
+    last_t: f64,
+    /// Which windows take the current tick (scratch, one per window).
+    active: Vec<bool>,
 }
 
-/// Time after each edge of an aperiodic event that the objectives leave out (s): the
-/// controller's own settling after a step of the command or of the environment.
-pub const SETTLE_S: f64 = 0.5;
-
-/// Gains an impedance objective needs: (Jv, Dv, Kv).
-pub type ImpedanceGains = (f64, f64, f64);
-
 impl Evaluator {
-    /// Objectives of `control` on the controlled joints `joints` with their impedance gains and
-    /// offsets (initial angle, periodic force preload), steady from `steady_from` to `end`, and
-    /// over `events`.
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        control: ControlType,
-        joints: &[String],
-        impedance: &[ImpedanceGains],
-        theta0: &[f64],
-        preload: &[f64],
-        ts: f64,
-        steady_from: f64,
-        end: f64,
-        events: &[[f64; 2]],
-        arc_radius: Option<f64>,
-    ) -> Result<Self, ControlError> {
-        let (kp, ka) = kinds(control);
+    /// The objectives of `spec.control` on its controlled joints.
+    pub fn new(spec: &EvaluatorSpec) -> Result<Self, ControlError> {
+        let (kp, ka) = kinds(spec.control);
+        let parts: Vec<(Part, Kind)> = if spec.control.is_pa() {
+            vec![(Part::Periodic, kp), (Part::Aperiodic, ka)]
+        } else {
+            vec![(Part::Whole, kp)]
+        };
+        let mut windows = vec![("steady", spec.steady_from, spec.end)];
+        for e in spec.events {
+            let from = e[0] + SETTLE_S;
+            if from < e[1].min(spec.end) {
+                windows.push(("event", from, e[1].min(spec.end)));
+            }
+        }
         let mut trackers = Vec::new();
-        for (k, name) in joints.iter().enumerate() {
-            for (part, kind) in [(Part::Periodic, kp), (Part::Aperiodic, ka)] {
-                let imp = if kind == Kind::Impedance {
-                    let (m, d, kv) = impedance[k];
-                    Some(ImpedanceFilter::new(m, d, kv, ts)?)
-                } else {
-                    None
+        for k in 0..spec.joints.len() {
+            let gains = spec.impedance.get(k).copied().unwrap_or((0.0, 0.0, 0.0));
+            let has_imp = gains.0 > 0.0;
+            for &(part, kind) in &parts {
+                let fallback = match kind {
+                    Kind::Impedance => Reference::Impedance,
+                    Kind::Velocity if has_imp => Reference::YieldMotion,
+                    Kind::Force if has_imp => Reference::ResistForce,
+                    _ => Reference::None,
+                };
+                let source = || -> Result<Source, ControlError> {
+                    Ok(Source {
+                        imp: if has_imp {
+                            Some(ImpedanceFilter::new(gains.0, gains.1, gains.2, spec.ts)?)
+                        } else {
+                            None
+                        },
+                        v_prev: None,
+                        windows: vec![Acc::default(); windows.len()],
+                    })
                 };
                 let offset = match (part, kind) {
-                    (Part::Periodic, Kind::Force) => preload[k],
-                    (Part::Periodic, _) => theta0[k],
-                    _ => 0.0,
+                    (Part::Aperiodic, _) => 0.0,
+                    (_, Kind::Force) => spec.preload[k],
+                    _ => spec.theta0[k],
                 };
-                let mut windows = vec![("steady".to_string(), steady_from, end, Acc::default())];
-                for e in events {
-                    let from = e[0] + SETTLE_S;
-                    if from < e[1].min(end) {
-                        windows.push(("event".to_string(), from, e[1].min(end), Acc::default()));
-                    }
-                }
                 trackers.push(Tracker {
-                    joint: name.clone(),
+                    joint: k,
                     part,
                     kind,
-                    imp,
+                    fallback,
                     offset,
-                    windows,
+                    gains,
+                    sources: [source()?, source()?],
                 });
             }
         }
         Ok(Self {
             trackers,
-            arc_radius,
-            events: events.to_vec(),
+            names: spec.joints.to_vec(),
+            arc_radius: spec.arc_radius,
+            events: spec.events.to_vec(),
+            ts: spec.ts,
+            threshold: spec.threshold,
+            steady_from: spec.steady_from,
+            last_t: f64::NEG_INFINITY,
+            active: vec![false; windows.len()],
+            windows,
         })
     }
 
-    /// Adds one tick: `t` (s), the commands per controlled joint, and the controller signals of
-    /// every joint with the indices of the controlled ones.
-    pub fn push(&mut self, t: f64, cmds: &[Commands], ticks: &[JointTick], controlled: &[usize]) {
-        for (i, tr) in self.trackers.iter_mut().enumerate() {
-            let k = i / 2;
-            let (c, x) = (&cmds[k], &ticks[controlled[k]]);
-            let periodic = tr.part == Part::Periodic;
-            let (theta_cmd, f_cmd, theta, f) = if periodic {
-                (c.theta_p, c.f_p, x.theta_p, x.f_p)
-            } else {
-                (c.theta_a, c.f_a, x.theta_a, x.f_a)
+    /// Adds one tick at `t` (s): the commands, the twin's truth and the controller's estimates
+    /// per controlled joint. `running` is false after a protective stop: the filters go on,
+    /// the windows take nothing.
+    pub fn push(
+        &mut self,
+        t: f64,
+        cmds: &[Commands],
+        truth: &[Signals],
+        estimate: &[Signals],
+        running: bool,
+    ) {
+        // The steady window skips the first SETTLE_S after each edge of an event.
+        let settling = self.events.iter().any(|ev| {
+            (t >= ev[0] && t < ev[0] + SETTLE_S) || (t >= ev[1] && t < ev[1] + SETTLE_S)
+        });
+        for (a, (name, from, until)) in self.active.iter_mut().zip(&self.windows) {
+            *a = running && t >= *from && t <= *until && !(settling && *name == "steady");
+        }
+        if running {
+            self.last_t = t;
+        }
+        let ts = self.ts;
+        for tr in &mut self.trackers {
+            let c = &cmds[tr.joint];
+            let (theta_cmd, f_cmd) = match tr.part {
+                Part::Periodic => (c.theta_p, c.f_p),
+                Part::Aperiodic => (c.theta_a, c.f_a),
+                Part::Whole => (c.theta_p + c.theta_a, c.f_p + c.f_a),
             };
-            let (e, r) = match tr.kind {
-                Kind::Velocity => (theta_cmd - theta, theta_cmd - tr.offset),
-                Kind::Force => (f_cmd - f, f_cmd - tr.offset),
-                Kind::Impedance => {
-                    let y = tr.imp.as_mut().map(|h| h.step(f).position).unwrap_or(0.0);
-                    let target = theta_cmd - y;
-                    (target - theta, target - tr.offset)
-                }
-            };
-            // The steady window skips the first SETTLE_S after each edge of an event.
-            let settling = self.events.iter().any(|ev| {
-                (t >= ev[0] && t < ev[0] + SETTLE_S) || (t >= ev[1] && t < ev[1] + SETTLE_S)
-            });
-            for (name, from, until, acc) in &mut tr.windows {
-                if t >= *from && t <= *until && !(settling && name == "steady") {
-                    acc.add(e, r);
+            let (jv, dv, kv) = tr.gains;
+            for (src, sig) in tr.sources.iter_mut().zip([&truth[tr.joint], &estimate[tr.joint]]) {
+                let (theta, v, f) = sig.part(tr.part);
+                let y = src.imp.as_mut().map(|h| h.step(f).position).unwrap_or(0.0);
+                let a = src.v_prev.map(|vp| (v - vp) / ts).unwrap_or(0.0);
+                src.v_prev = Some(v);
+                let (e, r) = match tr.kind {
+                    Kind::Velocity => (theta_cmd - theta, theta_cmd - tr.offset),
+                    Kind::Force => (f_cmd - f, f_cmd - tr.offset),
+                    Kind::Impedance => {
+                        let target = theta_cmd - y;
+                        (target - theta, target - tr.offset)
+                    }
+                };
+                let alt = match tr.fallback {
+                    Reference::YieldMotion => y,
+                    // The part's own motion (about the initial angle for the whole signal).
+                    Reference::ResistForce => {
+                        let rest = if tr.part == Part::Aperiodic { 0.0 } else { theta_cmd };
+                        jv * a + dv * v + kv * (theta - rest)
+                    }
+                    _ => 0.0,
+                };
+                for (acc, _) in src.windows.iter_mut().zip(&self.active).filter(|(_, a)| **a) {
+                    acc.add(e, r, alt);
                 }
             }
         }
@@ -218,51 +461,82 @@ impl Evaluator {
     pub fn objectives(&self) -> Vec<Objective> {
         let mut out = Vec::new();
         for tr in &self.trackers {
-            for (window, from, until, acc) in &tr.windows {
-                if acc.n == 0 {
+            for (w, (window, from, until)) in self.windows.iter().enumerate() {
+                let [truth, estimate] = [&tr.sources[0].windows[w], &tr.sources[1].windows[w]];
+                if truth.n == 0 {
                     continue;
                 }
-                let rms = (acc.sum_sq / acc.n as f64).sqrt();
-                let reference = (acc.ref_sq / acc.n as f64).sqrt();
+                let (truth, still) = truth.grade(tr.fallback);
+                let (estimate, _) = estimate.grade(tr.fallback);
+                let reference = if still && tr.kind != Kind::Impedance {
+                    tr.fallback
+                } else if tr.kind == Kind::Impedance {
+                    Reference::Impedance
+                } else {
+                    Reference::Command
+                };
                 let force = tr.kind == Kind::Force;
-                let part = match tr.part {
-                    Part::Periodic => "periodic",
-                    Part::Aperiodic => "aperiodic",
-                };
-                let kind = match tr.kind {
-                    Kind::Velocity => "velocity",
-                    Kind::Force => "force",
-                    Kind::Impedance => "impedance",
-                };
-                let suffix = if window == "event" {
+                let suffix = if *window == "event" {
                     format!(" (event {from:.1}-{until:.1} s)")
                 } else {
                     String::new()
                 };
+                let verdict = match (reference, truth.relative_rms_error) {
+                    (Reference::None, _) | (_, None) => Verdict::Ungraded,
+                    (_, Some(r)) if r <= self.threshold => Verdict::Pass,
+                    _ => Verdict::Fail,
+                };
                 out.push(Objective {
-                    name: format!("{} {part} {kind}{suffix}", tr.joint),
-                    joint: tr.joint.clone(),
+                    name: format!(
+                        "{} {} {}{suffix}",
+                        self.names[tr.joint],
+                        tr.part.name(),
+                        tr.kind.name()
+                    ),
+                    joint: self.names[tr.joint].clone(),
                     part: tr.part,
                     kind: tr.kind,
-                    window: window.clone(),
+                    window: window.to_string(),
                     from_s: *from,
-                    until_s: *until,
-                    rms_error: rms,
-                    max_error: acc.max,
-                    reference_rms: reference,
-                    relative_rms_error: (reference > 1e-12).then(|| rms / reference),
-                    units: if force { "N m" } else { "rad" },
+                    until_s: until.min(self.last_t.max(*from)),
+                    reference: reference.describe(tr.kind),
                     task: self.arc_radius.map(|r| {
                         let scale = if force { 1.0 / r } else { 1000.0 * r };
                         TaskError {
-                            rms_error: rms * scale,
-                            max_error: acc.max * scale,
+                            rms_error: truth.rms_error * scale,
+                            max_error: truth.max_error * scale,
+                            reference_rms: truth.reference_rms * scale,
                             units: if force { "N" } else { "mm" },
                         }
                     }),
+                    truth,
+                    estimate,
+                    threshold: self.threshold,
+                    verdict,
+                    units: if force { "N m" } else { "rad" },
                 });
             }
         }
         out
+    }
+
+    /// Why there are no objectives, when there are none.
+    pub fn empty_reason(&self, sim_seconds: f64) -> Option<String> {
+        if self.trackers.is_empty() {
+            return Some("no controlled joint to grade".into());
+        }
+        let any = self.trackers[0].sources[0].windows.iter().any(|a| a.n > 0);
+        if any {
+            return None;
+        }
+        Some(if sim_seconds < self.steady_from {
+            format!(
+                "run shorter than the steady window (it starts at {:.1} s: the end of start-up \
+                 plus two PASF periods; the run ended at {:.1} s)",
+                self.steady_from, sim_seconds
+            )
+        } else {
+            "the arm stopped before any window began".into()
+        })
     }
 }

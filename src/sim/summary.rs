@@ -4,7 +4,7 @@
 use serde::Serialize;
 
 use crate::contact::{ForceLimit, Trip};
-use crate::sim::objectives::Objective;
+use crate::sim::objectives::{Objective, Verdict};
 
 /// How a run ended.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -42,6 +42,16 @@ pub struct RecordingSummary {
     pub waits: u64,
 }
 
+/// How often a joint's current sat at its limit.
+#[derive(Debug, Clone, Serialize)]
+pub struct JointSaturation {
+    pub joint: String,
+    /// Ticks with the applied current at the limit (before a protective stop).
+    pub ticks: u64,
+    /// `ticks` over all ticks of the run.
+    pub fraction: f64,
+}
+
 /// Median cost per tick (µs).
 #[derive(Debug, Clone, Copy, Default, Serialize)]
 pub struct TickCost {
@@ -67,7 +77,16 @@ pub struct Summary {
     pub protective_stop: Option<Trip>,
     pub safety: SafetySummary,
     pub ending: Ending,
+    /// Table I's objectives, graded from the truth and from the estimates.
     pub objectives: Vec<Objective>,
+    /// The controller's estimates against the truth, per controlled joint (steady window).
+    pub estimators: Vec<crate::sim::EstimatorErrors>,
+    /// Why `objectives` is empty, when it is.
+    pub objectives_note: Option<String>,
+    /// Current saturation per joint (all joints, URDF order).
+    pub saturation: Vec<JointSaturation>,
+    /// What a user must know: saturated joints, missing objectives.
+    pub warnings: Vec<String>,
     pub recording: Option<RecordingSummary>,
     /// Per-tick costs, when measured (bench).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -75,6 +94,18 @@ pub struct Summary {
 }
 
 impl Summary {
+    /// (passed, failed) objectives.
+    pub fn verdict_counts(&self) -> (usize, usize) {
+        let count = |v| self.objectives.iter().filter(|o| o.verdict == v).count();
+        (count(Verdict::Pass), count(Verdict::Fail))
+    }
+
+    /// True when every graded objective passed and there was at least one.
+    pub fn passed(&self) -> bool {
+        let (pass, fail) = self.verdict_counts();
+        pass > 0 && fail == 0
+    }
+
     /// A human-readable table.
     pub fn table(&self) -> String {
         use std::fmt::Write;
@@ -117,27 +148,54 @@ impl Summary {
                 r.waits
             );
         }
+        for w in &self.warnings {
+            let _ = writeln!(s, "warning      {w}");
+        }
         if !self.objectives.is_empty() {
             let _ = writeln!(
                 s,
-                "objectives   {:<52} {:>12} {:>12} {:>9}",
-                "", "rms", "max", "relative"
+                "objectives   {:<52} {:>16} {:>9} {:>9} {:>6}  verdict",
+                "graded from truth:", "rms", "truth", "estimate", "limit"
             );
             for o in &self.objectives {
-                let (rms, max, units) = match &o.task {
-                    Some(t) => (t.rms_error, t.max_error, t.units),
-                    None => (o.rms_error, o.max_error, o.units),
+                let (rms, units) = match &o.task {
+                    Some(t) => (t.rms_error, t.units),
+                    None => (o.truth.rms_error, o.units),
                 };
-                let rel = o
-                    .relative_rms_error
-                    .map(|r| format!("{:.2}%", 100.0 * r))
-                    .unwrap_or_else(|| "-".into());
+                let pct = |r: Option<f64>| {
+                    r.map(|r| format!("{:.2}%", 100.0 * r))
+                        .unwrap_or_else(|| "-".into())
+                };
                 let _ = writeln!(
                     s,
-                    "             {:<52} {:>9.4} {:<4} {:>7.4} {:<4} {:>9}",
-                    o.name, rms, units, max, units, rel
+                    "             {:<52} {:>11.4} {:<4} {:>9} {:>9} {:>5.0}%  {}",
+                    o.name,
+                    rms,
+                    units,
+                    pct(o.truth.relative_rms_error),
+                    pct(o.estimate.relative_rms_error),
+                    100.0 * o.threshold,
+                    match o.verdict {
+                        Verdict::Pass => "pass",
+                        Verdict::Fail => "FAIL",
+                        Verdict::Ungraded => "-",
+                    }
                 );
             }
+            for e in &self.estimators {
+                let _ = writeln!(
+                    s,
+                    "estimators   {:<12} RTOB {:.3} N m rms (max {:.3}); PASF of the encoder: \
+                     periodic {:.2e} rad, aperiodic {:.2e} rad rms",
+                    e.joint,
+                    e.rtob_n_m.rms,
+                    e.rtob_n_m.max,
+                    e.position_periodic_rad.rms,
+                    e.position_aperiodic_rad.rms
+                );
+            }
+            let (pass, fail) = self.verdict_counts();
+            let _ = writeln!(s, "verdict      {pass} pass, {fail} fail");
         }
         s
     }

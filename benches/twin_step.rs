@@ -20,7 +20,7 @@ fn arm(extra: f64) -> (RobotDescription, Vec<f64>, Vec<f64>) {
     )
     .expect("the shipped URDF loads");
     let q0 = desc.posture("b").expect("posture b").to_vec();
-    let model = NominalModel::new(&desc);
+    let model = NominalModel::new(&desc).unwrap();
     let currents: Vec<f64> = model
         .gravity_torques(&q0)
         .iter()

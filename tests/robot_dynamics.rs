@@ -21,7 +21,7 @@ fn load() -> RobotDescription {
 
 /// A model with only link `keep` (1-based link index) carrying mass.
 fn only_link(d: &RobotDescription, keep: usize) -> NominalModel {
-    let mut m = NominalModel::new(d);
+    let mut m = NominalModel::new(d).unwrap();
     for i in 1..=m.dof() {
         if i != keep {
             m.set_link_mass(i, 0.0);
@@ -98,7 +98,7 @@ fn gravity_of_the_forearm_alone_by_hand() {
 fn gravity_torques_are_the_gradient_of_potential_energy() {
     // Virtual work: g(q) = ∂V/∂q with V = Σ m g z_com (FK only).
     let d = load();
-    let m = NominalModel::new(&d);
+    let m = NominalModel::new(&d).unwrap();
     let mut qs: Vec<Vec<f64>> = ["zero", "a", "b", "c"]
         .iter()
         .map(|n| d.posture(n).unwrap().to_vec())
@@ -129,7 +129,7 @@ fn gravity_torques_are_the_gradient_of_potential_energy() {
 #[test]
 fn mass_matrix_is_spd_and_column_wise_rnea_plus_armature() {
     let d = load();
-    let m = NominalModel::new(&d);
+    let m = NominalModel::new(&d).unwrap();
     for (q, _, _) in states() {
         let mm = m.mass_matrix(&q);
         assert_eq!(mm.shape(), (6, 6));
@@ -152,7 +152,7 @@ fn mass_matrix_is_spd_and_column_wise_rnea_plus_armature() {
 fn mass_matrix_matches_the_kinetic_energy_of_the_links() {
     // T = Σ ½ m |v_c|² + ½ ωᵀ I ω (from FK by finite differences along q + t·qd) + ½ Σ armature qd².
     let d = load();
-    let m = NominalModel::new(&d);
+    let m = NominalModel::new(&d).unwrap();
     for (q, qd, _) in states() {
         let h = 1e-6;
         let at = |t: f64| -> Vec<f64> { q.iter().zip(&qd).map(|(a, b)| a + b * t).collect() };
@@ -180,7 +180,7 @@ fn mass_matrix_matches_the_kinetic_energy_of_the_links() {
 fn energy_balance_power_equals_qd_dot_tau() {
     // d/dt (T + V) = qdᵀ τ with τ = RNEA(q, qd, qdd) + armature·qdd, along q(t) = q + qd t + ½ qdd t².
     let d = load();
-    let m = NominalModel::new(&d);
+    let m = NominalModel::new(&d).unwrap();
     for (q, qd, qdd) in states() {
         let energy = |t: f64| {
             let qt: Vec<f64> = (0..6)
@@ -246,7 +246,7 @@ const ACHIEVED: [(&str, usize, f64, f64); 5] = [
 #[test]
 fn joint_inertias_within_2x_of_the_papers_jn() {
     let d = load();
-    let m = NominalModel::new(&d);
+    let m = NominalModel::new(&d).unwrap();
     for (posture, j, documented, jn) in ACHIEVED {
         let diag = m.mass_matrix_diagonal(d.posture(posture).unwrap());
         let got = diag[j];
@@ -269,7 +269,7 @@ fn joint_inertias_within_2x_of_the_papers_jn() {
 #[test]
 fn gravity_torques_into_does_not_allocate() {
     let d = load();
-    let m = NominalModel::new(&d);
+    let m = NominalModel::new(&d).unwrap();
     let q = d.posture("b").unwrap().to_vec();
     let qd = [0.1; 6];
     let mut tau = [0.0; 6];
@@ -292,8 +292,8 @@ fn gravity_torques_into_does_not_allocate() {
 fn modelling_errors_can_be_given_to_the_controller() {
     let d = load();
     let q = d.posture("b").unwrap().to_vec();
-    let truth = NominalModel::new(&d);
-    let mut m = NominalModel::new(&d);
+    let truth = NominalModel::new(&d).unwrap();
+    let mut m = NominalModel::new(&d).unwrap();
     m.scale_masses(1.2);
     let (g0, g1) = (truth.gravity_torques(&q), m.gravity_torques(&q));
     for (a, b) in g0.iter().zip(&g1) {
@@ -306,14 +306,14 @@ fn modelling_errors_can_be_given_to_the_controller() {
     m.gravity = Vector3::zeros();
     assert!(m.gravity_torques(&q).iter().all(|t| *t == 0.0));
     // The description (the twin's truth) is untouched.
-    assert_eq!(NominalModel::new(&d).armature(0), truth.armature(0));
+    assert_eq!(NominalModel::new(&d).unwrap().armature(0), truth.armature(0));
     assert!((truth.moving_mass() - 5.4).abs() < 1e-12);
 }
 
 #[test]
 fn nominal_friction() {
     let d = load();
-    let m = NominalModel::new(&d);
+    let m = NominalModel::new(&d).unwrap();
     let mut tau = [0.0; 6];
     m.friction_torques_into(&[1.0, -1.0, 0.0, 0.5, -0.5, 2.0], &mut tau);
     let j = m.joints();

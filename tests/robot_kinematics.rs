@@ -29,7 +29,7 @@ const LF: f64 = 0.063;
 
 #[test]
 fn fk_zero_posture_by_hand() {
-    let m = NominalModel::new(&load());
+    let m = NominalModel::new(&load()).unwrap();
     let t = m.tool_pose(&[0.0; 6]);
     // Upper arm up, forearm and flange along +x: (0.09 + 0.063, 0, 0.205 + 0.27).
     assert_close(
@@ -66,7 +66,7 @@ fn fk_zero_posture_by_hand() {
 #[test]
 fn fk_posture_a_by_hand() {
     let d = load();
-    let m = NominalModel::new(&d);
+    let m = NominalModel::new(&d).unwrap();
     let t = m.tool_pose(d.posture("a").unwrap());
     // B = -90 deg about -y turns the flange straight down: (0.09, 0, 0.475 - 0.063).
     assert_close(
@@ -85,7 +85,7 @@ fn fk_posture_a_by_hand() {
 
 #[test]
 fn fk_other_postures_by_hand() {
-    let m = NominalModel::new(&load());
+    let m = NominalModel::new(&load()).unwrap();
     // S = 90 deg swings the zero-posture tool from +x to +y.
     let p = m.tool_position(&deg([90.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
     assert_close(&p.coords, &Vector3::new(0.0, 0.153, 0.475), 1e-12, "S 90");
@@ -169,7 +169,7 @@ fn check_jacobian(m: &NominalModel, q: &[f64]) {
 #[test]
 fn jacobian_matches_finite_differences() {
     let d = load();
-    let m = NominalModel::new(&d);
+    let m = NominalModel::new(&d).unwrap();
     for name in ["zero", "a", "b", "c"] {
         check_jacobian(&m, d.posture(name).unwrap());
     }
@@ -180,7 +180,7 @@ fn jacobian_matches_finite_differences() {
 #[test]
 fn ik_position_round_trip_with_joints_1_to_3() {
     let d = load();
-    let m = NominalModel::new(&d);
+    let m = NominalModel::new(&d).unwrap();
     let seed = d.posture("b").unwrap().to_vec();
     let start = m.tool_position(&seed);
     for offset in [
@@ -206,7 +206,7 @@ fn ik_position_round_trip_with_joints_1_to_3() {
 fn ik_position_single_joint_arc() {
     // Joint 1 alone can reach a point on its circle: the tool at (a) rotated by 0.3 rad.
     let d = load();
-    let m = NominalModel::new(&d);
+    let m = NominalModel::new(&d).unwrap();
     let seed = d.posture("a").unwrap().to_vec();
     let r = 0.09;
     let target = Point3::new(r * 0.3f64.cos(), r * 0.3f64.sin(), 0.412);
@@ -223,7 +223,7 @@ fn ik_position_single_joint_arc() {
 #[test]
 fn ik_rejects_unreachable_and_bad_input() {
     let d = load();
-    let m = NominalModel::new(&d);
+    let m = NominalModel::new(&d).unwrap();
     let seed = d.posture("b").unwrap().to_vec();
     let far = Point3::new(1.0, 0.0, 0.3);
     assert!(matches!(
@@ -243,7 +243,7 @@ fn ik_rejects_unreachable_and_bad_input() {
 #[test]
 fn ik_pose_round_trip() {
     let d = load();
-    let m = NominalModel::new(&d);
+    let m = NominalModel::new(&d).unwrap();
     let q_true = vec![0.2, 0.5, -0.1, 0.3, -0.9, 0.4];
     let target: Isometry3<f64> = m.tool_pose(&q_true);
     let seed = d.posture("b").unwrap().to_vec();
@@ -318,7 +318,7 @@ fn link_distance(d: &RobotDescription, m: &NominalModel, q: &[f64], a: usize, b:
 #[test]
 fn non_adjacent_links_apart_at_named_postures() {
     let d = load();
-    let m = NominalModel::new(&d);
+    let m = NominalModel::new(&d).unwrap();
     let n = d.links.len();
     for name in ["zero", "a", "b", "c"] {
         let q = d.posture(name).unwrap();
@@ -342,7 +342,7 @@ fn single_joint_sweeps_are_collision_free_except_the_b_fold() {
     // apart, except B beyond about +-110 deg, where the flange (0.063 m) folds back onto the
     // 0.09 m forearm: the check must see that fold (a sanity check of the check itself).
     let d = load();
-    let m = NominalModel::new(&d);
+    let m = NominalModel::new(&d).unwrap();
     let n = d.links.len();
     let min_distance = |q: &[f64]| {
         let mut best = f64::INFINITY;

@@ -73,7 +73,7 @@ fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
 #[test]
 fn gravity_torques_hold_every_posture() {
     let desc = load();
-    let model = NominalModel::new(&desc);
+    let model = NominalModel::new(&desc).unwrap();
     for name in POSTURES {
         let q0 = posture(&desc, name);
         let params = TwinParams::from_description(&desc).frictionless();
@@ -120,7 +120,7 @@ fn gravity_torques_hold_every_posture() {
 #[test]
 fn coordinates_set_between_steps_take_effect_at_once() {
     let desc = load();
-    let model = NominalModel::new(&desc);
+    let model = NominalModel::new(&desc).unwrap();
     let q0 = posture(&desc, "c");
     let params = TwinParams::from_description(&desc).frictionless();
     let mut twin = Twin::new(&desc, params, &q0).unwrap();
@@ -171,7 +171,7 @@ fn joint1_inertia(model: &NominalModel, q: &[f64]) -> f64 {
 #[test]
 fn coulomb_friction_holds_below_and_slides_above() {
     let desc = load();
-    let model = NominalModel::new(&desc);
+    let model = NominalModel::new(&desc).unwrap();
     let q0 = posture(&desc, "zero");
     let fc = desc.joints[0].coulomb_friction;
     let b = desc.joints[0].viscous_friction;
@@ -241,7 +241,7 @@ fn coulomb_friction_holds_below_and_slides_above() {
 #[test]
 fn viscous_friction_decays_exponentially() {
     let desc = load();
-    let model = NominalModel::new(&desc);
+    let model = NominalModel::new(&desc).unwrap();
     let q0 = posture(&desc, "zero");
     let j = joint1_inertia(&model, &q0);
     let b = desc.joints[0].viscous_friction;
@@ -334,7 +334,7 @@ fn motor_torque_saturation_and_bad_commands() {
 
     // The torque reaches the link: one step from rest, gravity and friction off, joint 1
     // decoupled at "zero": q̇₁ = ts·τ/M₁₁.
-    let model = NominalModel::new(&desc);
+    let model = NominalModel::new(&desc).unwrap();
     let mut params = TwinParams::from_description(&desc).frictionless();
     params.gravity_z = 0.0;
     let ts = params.ts;
@@ -377,7 +377,7 @@ fn measured_acceleration(
 #[test]
 fn torque_step_accelerations_match_nominal_inverse_mass_matrix() {
     let desc = load();
-    let model = NominalModel::new(&desc);
+    let model = NominalModel::new(&desc).unwrap();
     // Torques: one joint at a time (the off-diagonal terms show in the other joints'
     // accelerations), and all together. 20 % of each joint's peak torque.
     let peak: Vec<f64> = desc.joints.iter().map(|j| j.motor.peak_torque()).collect();
@@ -528,7 +528,7 @@ fn joint_limits_hold_against_peak_torque() {
 fn scripted_run(desc: &RobotDescription, steps: usize) -> (Twin, Vec<Vec<f64>>) {
     let q0 = posture(desc, "c");
     let mut twin = Twin::new(desc, TwinParams::from_description(desc), &q0).unwrap();
-    let model = NominalModel::new(desc);
+    let model = NominalModel::new(desc).unwrap();
     let mut tau = vec![0.0; 6];
     let mut measured = Vec::with_capacity(steps);
     for k in 0..steps {
@@ -640,7 +640,7 @@ fn torque_step_run(
     friction: bool,
     frac: f64,
 ) -> Vec<(Vec<f64>, Vec<f64>)> {
-    let model = NominalModel::new(desc);
+    let model = NominalModel::new(desc).unwrap();
     let mut params = TwinParams::from_description(desc);
     if !friction {
         params = params.frictionless();

@@ -71,7 +71,7 @@ pub fn run(args: InspectArgs) -> anyhow::Result<i32> {
         .as_deref()
         .map(|p| parse_posture(&desc, p))
         .transpose()?;
-    let model = NominalModel::new(&desc);
+    let model = NominalModel::new(&desc).map_err(|e| anyhow::anyhow!("{e}"))?;
     let doc = report(&desc, &model, posture.as_ref());
     if args.json {
         let mut out = std::io::stdout().lock();

@@ -23,6 +23,8 @@ use nalgebra::{
     Vector3, Vector6,
 };
 
+use std::path::PathBuf;
+
 use super::description::RobotDescription;
 
 /// Largest number of joints the allocation-free dynamics supports.
@@ -68,6 +70,24 @@ pub struct NominalJoint {
     pub viscous_friction: f64,
     /// Coulomb friction Fc (N m, link side).
     pub coulomb_friction: f64,
+}
+
+/// Why a description cannot become a nominal model.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// More joints than the allocation-free dynamics supports.
+    #[error(
+        "{}: {dof} revolute joints: the nominal model supports at most {max}",
+        file.display()
+    )]
+    TooManyJoints {
+        /// The URDF file of the description.
+        file: PathBuf,
+        /// Its number of joints.
+        dof: usize,
+        /// [`MAX_DOF`].
+        max: usize,
+    },
 }
 
 /// Why an inverse kinematics request failed.
@@ -159,14 +179,15 @@ impl NominalModel {
     /// Copies the kinematics, inertials, friction and drive data of `desc` into a new model
     /// with standard gravity (0, 0, -9.81) m/s².
     ///
-    /// # Panics
-    /// If the description has more than [`MAX_DOF`] joints.
-    pub fn new(desc: &RobotDescription) -> Self {
-        assert!(
-            desc.dof() <= MAX_DOF,
-            "NominalModel supports at most {MAX_DOF} joints, the description has {}",
-            desc.dof()
-        );
+    /// An error if the description has more than [`MAX_DOF`] joints.
+    pub fn new(desc: &RobotDescription) -> Result<Self, ModelError> {
+        if desc.dof() > MAX_DOF {
+            return Err(ModelError::TooManyJoints {
+                file: desc.urdf_path.clone(),
+                dof: desc.dof(),
+                max: MAX_DOF,
+            });
+        }
         let links = desc
             .links
             .iter()
@@ -194,14 +215,14 @@ impl NominalModel {
             })
             .collect();
         let tool = desc.tool();
-        Self {
+        Ok(Self {
             gravity: Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
             name: desc.name.clone(),
             links,
             joints,
             tool: tool.origin,
             tool_link: tool.link,
-        }
+        })
     }
 
     /// Number of joints.

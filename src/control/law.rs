@@ -98,8 +98,10 @@ const fn conventional(c: Channel) -> Law {
     }
 }
 
-/// Table II (and the three conventional laws), indexed like [`ControlType::ALL`].
-pub const TABLE: [Law; 9] = [
+/// Table II (and the three conventional laws), indexed like [`ControlType::ALL`] (one row per
+/// control type: the length is `ALL`'s, and [`table_index`] is checked against `ALL` at compile
+/// time).
+pub const TABLE: [Law; ControlType::ALL.len()] = [
     // position
     conventional(ch([I, O, O, O], [M, O, O, O], Ctrl::Cv)),
     // force
@@ -138,10 +140,38 @@ pub const TABLE: [Law; 9] = [
     ),
 ];
 
+/// The row of [`TABLE`] of a control type: an exhaustive match, so that a new control type
+/// does not compile without its row, and a control type can never fall back to another's law.
+pub const fn table_index(c: ControlType) -> usize {
+    match c {
+        ControlType::Position => 0,
+        ControlType::Force => 1,
+        ControlType::Impedance => 2,
+        ControlType::Pvaf => 3,
+        ControlType::Pfav => 4,
+        ControlType::Pvai => 5,
+        ControlType::Piav => 6,
+        ControlType::Pfai => 7,
+        ControlType::Piaf => 8,
+    }
+}
+
+// Compile-time check: `table_index` is the position in `ControlType::ALL` (a bijection onto the
+// rows of `TABLE`, whose length is `ALL`'s).
+const _: () = {
+    let mut i = 0;
+    while i < ControlType::ALL.len() {
+        assert!(
+            table_index(ControlType::ALL[i]) == i,
+            "table_index must follow ControlType::ALL"
+        );
+        i += 1;
+    }
+};
+
 /// The law of a control type.
 pub fn law(c: ControlType) -> &'static Law {
-    let i = ControlType::ALL.iter().position(|x| *x == c).unwrap_or(0);
-    &TABLE[i]
+    &TABLE[table_index(c)]
 }
 
 /// Gains the laws use (joint space): Ki (s⁻²), Kd (s⁻¹), Kf (rad s⁻² per N m),
@@ -285,6 +315,23 @@ fn apply(a: Atom, s: Sig, imp: ImpedanceOut, g: &LawGains) -> Option<Sig> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every control type has its own row of Table II: its position in `ControlType::ALL`,
+    /// no two types share a law (an unknown type cannot silently become position control), and
+    /// the conventional ones are the unseparated laws.
+    #[test]
+    fn every_control_type_has_its_own_law() {
+        for (i, c) in ControlType::ALL.into_iter().enumerate() {
+            assert_eq!(table_index(c), i, "{c}");
+            assert!(std::ptr::eq(law(c), &TABLE[i]), "{c}");
+            assert_eq!(law(c).separated, c.is_pa(), "{c}");
+            for d in ControlType::ALL.into_iter().skip(i + 1) {
+                assert_ne!(law(c), law(d), "{c} and {d} share a law");
+            }
+        }
+        assert_eq!(law(ControlType::Position), &TABLE[0]);
+        assert_eq!(law(ControlType::Piaf), &TABLE[8]);
+    }
 
     #[test]
     fn every_law_is_finite() {

@@ -29,7 +29,9 @@ use crate::analysis::interference::interference_at;
 use crate::analysis::pasf_response::{measure_lifted, pasf_analytic};
 use crate::analysis::sensitivity::{SensitivityParams, complementary_sensitivity};
 use crate::control::{ControlError, ControlType, Pasf};
-use crate::plot::render::{Figure, HLine, Line, Mark, Panel, Span, colors, render};
+use crate::plot::render::{
+    Figure, HLine, Line, Mark, Panel, RenderError, Span, colors, render,
+};
 
 /// Sample time of the time-domain figures (s): the paper's 0.1 ms.
 pub const TS: f64 = 1e-4;
@@ -71,6 +73,12 @@ pub enum FiguresError {
     },
     #[error("cannot write {}: {reason}", path.display())]
     Write { path: PathBuf, reason: String },
+    #[error("cannot write {}: {source}", path.display())]
+    Render {
+        path: PathBuf,
+        #[source]
+        source: RenderError,
+    },
 }
 
 /// A table of numbers written as CSV (an empty cell for NaN).
@@ -146,9 +154,9 @@ pub fn write_all(out_dir: &Path) -> Result<Vec<Written>, FiguresError> {
             path: csv.clone(),
             reason: e.to_string(),
         })?;
-        render(&g.figure, &png).map_err(|reason| FiguresError::Write {
+        render(&g.figure, &png).map_err(|source| FiguresError::Render {
             path: png.clone(),
-            reason,
+            source,
         })?;
         Ok(Written { png, csv })
     };

@@ -33,7 +33,7 @@ use std::time::Instant;
 
 use serde_json::Value;
 
-use super::render::{Figure, HLine, Line, Panel, Span, colors, render};
+use super::render::{Figure, HLine, Line, Panel, RenderError, Span, colors, render};
 use crate::record::{Column, RecordError, Recording, Table, read_recording, topics};
 
 /// Size (px) of a joint figure.
@@ -52,6 +52,12 @@ pub enum PlotError {
     NotPatwin { path: PathBuf, reason: String },
     #[error("cannot write {}: {reason}", path.display())]
     Write { path: PathBuf, reason: String },
+    #[error("cannot write {}: {source}", path.display())]
+    Render {
+        path: PathBuf,
+        #[source]
+        source: RenderError,
+    },
 }
 
 /// What `plot_recording` did.
@@ -127,9 +133,9 @@ pub fn plot_recording(path: &Path, out_dir: &Path) -> Result<PlotReport, PlotErr
                     chunk
                         .iter()
                         .map(|(file, fig)| {
-                            render(fig, file).map_err(|reason| PlotError::Write {
+                            render(fig, file).map_err(|source| PlotError::Render {
                                 path: file.clone(),
-                                reason,
+                                source,
                             })
                         })
                         .collect::<Vec<_>>()

@@ -119,10 +119,21 @@ pub struct Figure {
     pub panels: Vec<Panel>,
 }
 
-/// Renders `fig` to the PNG file `path`. Errors are one-line strings (the caller names the file).
-pub fn render(fig: &Figure, path: &Path) -> Result<(), String> {
+/// A figure that could not be drawn or written; one line, without the file (the caller names
+/// it).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RenderError {
+    /// The drawing backend failed (plotters' error, as text: its type borrows the backend).
+    #[error("drawing failed: {reason}")]
+    Drawing { reason: String },
+}
+
+/// Renders `fig` to the PNG file `path`.
+pub fn render(fig: &Figure, path: &Path) -> Result<(), RenderError> {
     register_font();
-    let err = |e: &dyn std::fmt::Display| format!("drawing failed: {e}");
+    let err = |e: &dyn std::fmt::Display| RenderError::Drawing {
+        reason: e.to_string(),
+    };
     let root = BitMapBackend::new(path, (fig.width, fig.height)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let (head, body) = root.split_vertically(44);

@@ -7,7 +7,54 @@ use nalgebra::{DMatrix, DVector, Matrix3, Point3, Vector3};
 use crate::control::Commands;
 use crate::robot::model::{IkError, IkOptions, NominalModel};
 use crate::scenario::spec::{CommandSpec, Units};
-use crate::scenario::wave::{self, Wave};
+use crate::scenario::wave::{self, Wave, WaveError};
+
+/// A problem with a scenario's commands; [`CommandError::field`] names the scenario field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CommandError {
+    /// A channel has a key that is not a controlled joint (joint units) or a task axis.
+    #[error("not a key of these commands (expected one of {})", allowed.join(", "))]
+    UnknownKey {
+        /// `commands.<channel>.<key>`.
+        field: String,
+        /// The keys these commands accept.
+        allowed: Vec<String>,
+    },
+    /// A wave of `commands.<channel>.<key>` has bad numbers (the source names the wave).
+    #[error("{source}")]
+    Wave {
+        /// `commands.<channel>.<key>`.
+        field: String,
+        #[source]
+        source: WaveError,
+    },
+    /// Task commands mix the arc with the tool axes.
+    #[error("use either `arc` or `x`/`y`/`z`, not both")]
+    ArcAndAxes,
+    /// Arc commands about a joint whose axis goes through the tool.
+    #[error("the tool lies on the joint's axis: no arc to command along")]
+    ToolOnAxis,
+    /// The tool path leaves the reachable space (inverse kinematics failed) at time `t`.
+    #[error("tool path at t = {t:.4} s: {source}")]
+    Unreachable {
+        /// Time (s).
+        t: f64,
+        #[source]
+        source: IkError,
+    },
+}
+
+impl CommandError {
+    /// The scenario field the error is about (`commands.<channel>.<key>`, `commands.units` or
+    /// `commands`).
+    pub fn field(&self) -> &str {
+        match self {
+            CommandError::UnknownKey { field, .. } | CommandError::Wave { field, .. } => field,
+            CommandError::ToolOnAxis => "commands.units",
+            CommandError::ArcAndAxes | CommandError::Unreachable { .. } => "commands",
+        }
+    }
+}
 
 /// The four command channels of one key.
 #[derive(Debug, Clone, Default)]
@@ -73,7 +120,7 @@ impl CommandGenerator {
         controlled: &[usize],
         joint_names: &[String],
         preload: Vec<f64>,
-    ) -> Result<Self, (String, String)> {
+    ) -> Result<Self, CommandError> {
         let maps = [
             ("position_periodic", &spec.position_periodic),
             ("position_aperiodic", &spec.position_aperiodic),
@@ -95,27 +142,24 @@ impl CommandGenerator {
             for (key, waves) in map.iter() {
                 let field = format!("commands.{channel}.{key}");
                 if !allowed.contains(&key.as_str()) {
-                    return Err((
+                    return Err(CommandError::UnknownKey {
                         field,
-                        format!(
-                            "not a key of these commands (expected one of {})",
-                            allowed.join(", ")
-                        ),
-                    ));
+                        allowed: allowed.iter().map(|k| k.to_string()).collect(),
+                    });
                 }
                 uses_arc |= key == "arc";
                 uses_xyz |= AXES.contains(&key.as_str());
                 for (i, w) in waves.iter().enumerate() {
                     w.validate(&format!("{field}[{i}]"))
-                        .map_err(|e| (field.clone(), e))?;
+                        .map_err(|source| CommandError::Wave {
+                            field: field.clone(),
+                            source,
+                        })?;
                 }
             }
         }
         if uses_arc && uses_xyz {
-            return Err((
-                "commands".into(),
-                "use either `arc` or `x`/`y`/`z`, not both".into(),
-            ));
+            return Err(CommandError::ArcAndAxes);
         }
         let mapping = match spec.units {
             Units::Joint => {
@@ -125,10 +169,7 @@ impl CommandGenerator {
                 let j = controlled[0];
                 let radius = tool_radius(&model, q0, j);
                 if radius < 1e-3 {
-                    return Err((
-                        "commands.units".into(),
-                        "the tool lies on the joint's axis: no arc to command along".into(),
-                    ));
+                    return Err(CommandError::ToolOnAxis);
                 }
                 Mapping::Arc {
                     radius,
@@ -157,13 +198,20 @@ impl CommandGenerator {
             q_cmd: q0.to_vec(),
             tool,
         };
-        g.at(0.0).map_err(|e| ("commands".to_string(), e))?;
+        g.eval(0.0)?;
         Ok(g)
     }
 
-    /// Commands at time `t` (s), one per controlled joint; the commanded tool position is
-    /// [`Self::tool_command`]. An error when the tool path leaves the reachable space.
+    /// [`Self::eval`] with the error as its message, for callers that report it as text (the
+    /// simulation loop's `Ending::Failed`).
     pub fn at(&mut self, t: f64) -> Result<&[Commands], String> {
+        self.eval(t).map_err(|e| e.to_string())
+    }
+
+    /// Commands at time `t` (s), one per controlled joint; the commanded tool position is
+    /// [`Self::tool_command`]. An error ([`CommandError::Unreachable`]) when the tool path
+    /// leaves the reachable space.
+    pub fn eval(&mut self, t: f64) -> Result<&[Commands], CommandError> {
         // The tool position of the commanded angles, where the mapping already has it.
         let mut tool = None;
         match &mut self.mapping {
@@ -210,7 +258,7 @@ impl CommandGenerator {
                 let f_p = v(&|c| wave::value(&c.force_p, t));
                 let f_a = v(&|c| wave::value(&c.force_a, t));
                 let target_p = *p0 + dp_p;
-                let err = |e: IkError| format!("tool path at t = {t:.4} s: {e}");
+                let err = |source: IkError| CommandError::Unreachable { t, source };
                 periodic
                     .follow(&self.model, &self.controlled, &target_p)
                     .map_err(err)?;
@@ -399,7 +447,7 @@ mod tests {
         )
         .unwrap();
         let q0 = desc.posture("b").unwrap().to_vec();
-        (NominalModel::new(&desc), q0)
+        (NominalModel::new(&desc).unwrap(), q0)
     }
 
     /// The commanded tool position of a tool path is the forward kinematics of the commanded
@@ -427,7 +475,7 @@ mod tests {
         let mut aperiodic_seen = false;
         for k in 0..2_000 {
             let t = k as f64 * 1e-3;
-            let cmds = g.at(t).unwrap().to_vec();
+            let cmds = g.eval(t).unwrap().to_vec();
             let mut q = q0.clone();
             for (c, &j) in controlled.iter().enumerate() {
                 q[j] = cmds[c].theta_p + cmds[c].theta_a;

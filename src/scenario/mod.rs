@@ -8,7 +8,7 @@ pub mod wave;
 
 use std::path::{Path, PathBuf};
 
-pub use commands::CommandGenerator;
+pub use commands::{CommandError, CommandGenerator};
 pub use setup::Setup;
 pub use spec::Scenario;
 

@@ -68,6 +68,9 @@ impl Setup {
         let dir = path.parent().unwrap_or(Path::new("."));
         let urdf = dir.join(&s.robot);
         let description = RobotDescription::load(&urdf).map_err(|e| err("robot", e.to_string()))?;
+        // The controller's beliefs (built first: a description it cannot model is the robot's
+        // problem, before any other field is looked at).
+        let mut model = NominalModel::new(&description).map_err(|e| err("robot", e.to_string()))?;
         let n = description.dof();
         let q0 = description
             .posture(&s.posture)
@@ -96,8 +99,7 @@ impl Setup {
             crate::twin::TwinError::Invalid { field, reason } => err(&field, reason),
         })?;
 
-        // The controller's beliefs.
-        let mut model = NominalModel::new(&description);
+        // The controller's beliefs, adjusted.
         for (field, v) in [
             ("nominal.mass_scale", s.nominal.mass_scale),
             ("nominal.friction_scale", s.nominal.friction_scale),
@@ -302,7 +304,7 @@ impl Setup {
             &names,
             preload,
         )
-        .map_err(|(field, reason)| err(&field, reason))?;
+        .map_err(|e| err(e.field(), e.to_string()))?;
         Ok(Self {
             scenario,
             scenario_path: path.to_path_buf(),

@@ -5,6 +5,26 @@
 
 use serde::{Deserialize, Serialize};
 
+/// A wave whose numbers cannot be used; `field` names the wave (`commands.<channel>.<key>[i]`).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum WaveError {
+    /// A number is NaN or infinite.
+    #[error("{field}: every number must be finite")]
+    NotFinite { field: String },
+    /// The window closes before it opens.
+    #[error("{field}: until_s must be after from_s")]
+    EmptyWindow { field: String },
+}
+
+impl WaveError {
+    /// The wave the error is about.
+    pub fn field(&self) -> &str {
+        match self {
+            WaveError::NotFinite { field } | WaveError::EmptyWindow { field } => field,
+        }
+    }
+}
+
 /// One windowed sinusoid.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -52,7 +72,7 @@ impl Wave {
     }
 
     /// Checks the numbers; `field` names the wave in errors.
-    pub fn validate(&self, field: &str) -> Result<(), String> {
+    pub fn validate(&self, field: &str) -> Result<(), WaveError> {
         let all = [
             self.offset,
             self.amplitude,
@@ -61,11 +81,15 @@ impl Wave {
             self.from_s,
         ];
         if all.iter().any(|x| !x.is_finite()) || self.until_s.is_some_and(|u| !u.is_finite()) {
-            return Err(format!("{field}: every number must be finite"));
+            return Err(WaveError::NotFinite {
+                field: field.to_string(),
+            });
         }
         if let Some(u) = self.until_s {
             if u <= self.from_s {
-                return Err(format!("{field}: until_s must be after from_s"));
+                return Err(WaveError::EmptyWindow {
+                    field: field.to_string(),
+                });
             }
         }
         Ok(())

@@ -23,6 +23,7 @@ pub mod convert;
 pub mod encoder;
 pub mod motor;
 pub mod params;
+pub mod state;
 pub mod wrench;
 
 use nalgebra::Isometry3;

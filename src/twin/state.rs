@@ -1,0 +1,64 @@
+//! Putting the twin in a given joint state (for tests of the dynamics at speed, and for
+//! starting a run from a moving state).
+
+use super::{Twin, TwinError};
+
+impl Twin {
+    /// Sets the true joint angles `q` (rad) and velocities `qd` (rad/s), link side, through the
+    /// multibody's generalized coordinates and velocities, then runs the forward kinematics,
+    /// moves the link bodies (poses and velocities) and reads the state back, as a step would.
+    /// The currents, time and step count are unchanged; the encoders read the new angles.
+    ///
+    /// An error (nothing changed) if a slice has the wrong length, a value is not finite or an
+    /// angle is outside its joint's limits.
+    pub fn set_joint_state(&mut self, q: &[f64], qd: &[f64]) -> Result<(), TwinError> {
+        let n = self.dof();
+        let invalid = |field: &str, reason: String| TwinError::Invalid {
+            field: field.to_string(),
+            reason,
+        };
+        for (field, v) in [("q", q), ("qd", qd)] {
+            if v.len() != n {
+                return Err(invalid(
+                    field,
+                    format!("{} values for a {n}-joint arm", v.len()),
+                ));
+            }
+            if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+                return Err(invalid(field, format!("{x} is not finite")));
+            }
+        }
+        for (i, (&qi, [lo, hi])) in q.iter().zip(&self.limits).enumerate() {
+            if !(qi >= *lo && qi <= *hi) {
+                return Err(invalid(
+                    "q",
+                    format!("joint {} = {qi} rad is outside [{lo}, {hi}]", i + 1),
+                ));
+            }
+        }
+        let world = &mut self.world;
+        let mb = world
+            .multibody_joints
+            .get_multibody_mut(self.arm.multibody)
+            .expect("the arm's multibody exists");
+        // Revolute coordinates are absolute angles; rapier only offers displacements.
+        let mut disp = vec![0.0; mb.ndofs()];
+        for (i, &dof) in self.arm.dofs.iter().enumerate() {
+            let link = mb.link(i + 1).expect("one link per joint");
+            disp[dof] = q[i] - link.joint().coords()[3];
+        }
+        mb.apply_displacements(&disp);
+        {
+            let mut v = mb.generalized_velocity_mut();
+            v.fill(0.0);
+            for (i, &dof) in self.arm.dofs.iter().enumerate() {
+                v[dof] = qd[i];
+            }
+        }
+        mb.forward_kinematics(&world.bodies, true);
+        mb.update_rigid_bodies(&mut world.bodies, true);
+        self.read_state();
+        self.update_limits();
+        Ok(())
+    }
+}

@@ -306,7 +306,10 @@ fn modelling_errors_can_be_given_to_the_controller() {
     m.gravity = Vector3::zeros();
     assert!(m.gravity_torques(&q).iter().all(|t| *t == 0.0));
     // The description (the twin's truth) is untouched.
-    assert_eq!(NominalModel::new(&d).unwrap().armature(0), truth.armature(0));
+    assert_eq!(
+        NominalModel::new(&d).unwrap().armature(0),
+        truth.armature(0)
+    );
     assert!((truth.moving_mass() - 5.4).abs() < 1e-12);
 }
 

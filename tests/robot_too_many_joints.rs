@@ -76,7 +76,10 @@ fn assert_one_line_naming(err: &str, file: &Path) {
         "does not name {}: {err}",
         file.display()
     );
-    assert!(lines[0].contains(&format!("{JOINTS}")), "no joint count: {err}");
+    assert!(
+        lines[0].contains(&format!("{JOINTS}")),
+        "no joint count: {err}"
+    );
 }
 
 #[test]
@@ -114,7 +117,10 @@ fn thirteen_joints_are_a_typed_error_naming_the_file() {
         .expect("the scenario's robot has too many joints");
     assert_eq!(err.field, "robot");
     assert_one_line_naming(&err.to_string(), &urdf);
-    assert!(err.to_string().contains(scenario.to_str().unwrap()), "{err}");
+    assert!(
+        err.to_string().contains(scenario.to_str().unwrap()),
+        "{err}"
+    );
 
     for args in [
         vec!["inspect", "--urdf", urdf.to_str().unwrap()],

@@ -29,9 +29,7 @@ use crate::analysis::interference::interference_at;
 use crate::analysis::pasf_response::{measure_lifted, pasf_analytic};
 use crate::analysis::sensitivity::{SensitivityParams, complementary_sensitivity};
 use crate::control::{ControlError, ControlType, Pasf};
-use crate::plot::render::{
-    Figure, HLine, Line, Mark, Panel, RenderError, Span, colors, render,
-};
+use crate::plot::render::{Figure, HLine, Line, Mark, Panel, RenderError, Span, colors, render};
 
 /// Sample time of the time-domain figures (s): the paper's 0.1 ms.
 pub const TS: f64 = 1e-4;

@@ -4,4 +4,4 @@ pub mod description;
 pub mod model;
 
 pub use description::{DescriptionError, RobotDescription};
-pub use model::{IkError, ModelError, IkOptions, NominalJoint, NominalLink, NominalModel};
+pub use model::{IkError, IkOptions, ModelError, NominalJoint, NominalLink, NominalModel};

@@ -86,6 +86,17 @@ fn tick(i: u64, controlled: usize) -> Tick {
             force_periodic: a(12, c),
             force_aperiodic: a(13, c),
         },
+        truth: PaSample {
+            position: a(25, c),
+            position_periodic: a(26, c),
+            position_aperiodic: a(27, c),
+            velocity: a(28, c),
+            velocity_periodic: a(29, c),
+            velocity_aperiodic: a(30, c),
+            force: a(31, c),
+            force_periodic: a(32, c),
+            force_aperiodic: a(33, c),
+        },
         command: CommandSample {
             mode: "pvaf",
             position_periodic: a(14, c),

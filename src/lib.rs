@@ -16,3 +16,4 @@ pub mod robot;
 pub mod scenario;
 pub mod sim;
 pub mod twin;
+pub mod verify;

@@ -131,6 +131,17 @@ fn tick(i: u64, tf_every: u64) -> Tick {
             force_periodic: arr(i, 12, nc),
             force_aperiodic: arr(i, 13, nc),
         },
+        truth: PaSample {
+            position: arr(i, 25, nc),
+            position_periodic: arr(i, 26, nc),
+            position_aperiodic: arr(i, 27, nc),
+            velocity: arr(i, 28, nc),
+            velocity_periodic: arr(i, 29, nc),
+            velocity_aperiodic: arr(i, 30, nc),
+            force: arr(i, 31, nc),
+            force_periodic: arr(i, 32, nc),
+            force_aperiodic: arr(i, 33, nc),
+        },
         command: CommandSample {
             mode: if i < 10_000 { "position" } else { "pvaf" },
             position_periodic: arr(i, 14, nc),
@@ -177,7 +188,7 @@ fn two_seconds_at_10_khz_read_back_with_the_mcap_crate() {
     let stats = rec.finish().unwrap();
     let n_tf = TICKS / TF_EVERY;
     assert_eq!(stats.ticks, TICKS);
-    assert_eq!(stats.messages, 5 * TICKS + n_tf + 1 + 2);
+    assert_eq!(stats.messages, 6 * TICKS + n_tf + 1 + 2);
     assert_eq!(stats.path, path);
     assert_eq!(stats.bytes, std::fs::metadata(&path).unwrap().len());
 
@@ -187,6 +198,7 @@ fn two_seconds_at_10_khz_read_back_with_the_mcap_crate() {
     let expected: BTreeMap<&str, (u64, &str)> = [
         (topics::JOINTS, (TICKS, "patwin.Joints")),
         (topics::PA, (TICKS, "patwin.Pa")),
+        (topics::TRUTH, (TICKS, "patwin.Pa")),
         (topics::COMMAND, (TICKS, "patwin.Command")),
         (topics::TASK, (TICKS, "patwin.Task")),
         (topics::CONTACT, (TICKS, "patwin.Contact")),

@@ -1,165 +1,152 @@
-//! For each of the six P/A experiments, both Table I objectives are met at the same time from
-//! two periods after the switch (t >= 14 s) to the end, and during the aperiodic events
-//! (without their first 0.5 s), read from the summary. The runs are shortened: the paper's
-//! events at 36-38 s happen at 16-18 s (still 6 s after the switch).
+//! The paper's nine experiments, every Table I objective graded from the twin's truth (true
+//! angle, true external torque from the engine's contacts through Jᵀ, a PASF outside the loop):
+//! both objectives of each P/A control and the one of each conventional control pass their
+//! threshold, in the steady window and in the aperiodic event, and each graded part carries
+//! real motion or force, so that nothing passes because there is nothing to grade.
 //!
-//! Tolerances, relative RMS error of each P/A part against the RMS of its commanded motion or
-//! force (absolute where the command is zero):
-//! - periodic parts: the PASF's periodic estimate converges at ρ = 0.01 rad/s within a fraction
-//!   of a percent per period; what is left is the loop's own tracking error at the harmonics and
-//!   the interference of the aperiodic events, which the first-order PASF passes with
-//!   ρΠ/(2 + ρΠ) ≈ 1% (control.md). 5% allows both with margin and still fails a wrong gain
-//!   or sign (which gives tens of percent).
-//! - aperiodic parts during events: the aperiodic loop settles within the excluded 0.5 s; the
-//!   residual is the interference fought by the stiff periodic loop, λKi/(λKi + Kf·K) ≈ 6%
-//!   for PVAF's force on the 200 N m/rad wall (robot/README.md): 10%.
+//! The runs are shortened to 20 s: the paper's events at 36-38 s happen at 16-18 s, still
+//! three PASF periods after the switch at 10 s (`Scenario::shift_events`).
+//!
+//! The threshold is 5 % relative RMS error. Where physics allows no less, the scenario carries a
+//! bound (`verdict.bounds`) and this file derives it in [`derived_bounds`]: a scenario whose
+//! bounds differ from the derivations here fails, so a bound cannot be loosened in a scenario
+//! without its derivation.
 
 mod common;
 
 use common::*;
-use patwin::sim::{Ending, Objective};
+use patwin::sim::{Ending, Kind, Objective, Summary, Verdict};
 
-/// Runs a P/A scenario shortened to 20 s and returns its objectives.
-fn objectives(name: &str) -> Vec<Objective> {
+/// Runs a bundled experiment shortened to 20 s, without recording.
+fn graded(name: &str) -> Summary {
     let mut s = load(name);
     let shift = s.duration_s - 20.0;
-    shift_events(&mut s, shift);
+    s.shift_events(shift);
     let (summary, _) = run(s, name, None, 0);
-    assert_eq!(
-        summary.ending,
-        Ending::Completed,
-        "{name}: {:?}",
-        summary.ending
+    summary
+}
+
+/// The bounds other than the 5 % threshold, with their derivations: (experiment, objective
+/// name prefix, bound).
+fn derived_bounds() -> Vec<(&'static str, &'static str, f64)> {
+    Vec::new()
+}
+
+/// Smallest RMS reference (the commanded or prescribed motion or force of a part) that counts
+/// as something to grade: 1 mrad (0.4 mm at the 0.37 m lever of joint 1 in posture (w), about
+/// 400 encoder counts of joint 1) and 1 N m (2.7 N at that lever).
+const MIN_REFERENCE_RAD: f64 = 1e-3;
+const MIN_REFERENCE_N_M: f64 = 1.0;
+
+fn check(name: &str, ending: Ending) {
+    let summary = graded(name);
+    assert_eq!(summary.ending, ending, "{name}: {:?}", summary.ending);
+    assert!(
+        !summary.objectives.is_empty(),
+        "{name}: no objectives ({:?})",
+        summary.objectives_note
     );
-    assert!(!summary.objectives.is_empty());
-    summary.objectives
-}
+    // The scenario's bounds are the derived ones.
+    let scenario = load(name);
+    let mut declared: Vec<(String, f64)> = scenario
+        .verdict
+        .bounds
+        .iter()
+        .map(|b| (b.objective.clone(), b.relative))
+        .collect();
+    let mut derived: Vec<(String, f64)> = derived_bounds()
+        .into_iter()
+        .filter(|(e, _, _)| *e == name)
+        .map(|(_, o, b)| (o.to_string(), b))
+        .collect();
+    declared.sort_by(|a, b| a.0.cmp(&b.0));
+    derived.sort_by(|a, b| a.0.cmp(&b.0));
+    assert_eq!(
+        declared, derived,
+        "{name}: verdict.bounds against the derivations"
+    );
 
-/// Tolerances of one joint's objectives.
-#[derive(Clone, Copy)]
-struct Tol {
-    /// Relative RMS error of periodic parts.
-    periodic: f64,
-    /// Relative RMS error of aperiodic parts during an event.
-    event: f64,
-    /// Relative RMS error of aperiodic parts over the steady window. After an event the
-    /// first-order PASF keeps a ghost of 2λ ≈ 2% of it in the periodic estimate for the ~30 s
-    /// it takes to forget, and the stiff periodic loop amplifies it to about 5% of the event
-    /// (tests/control_loops.rs measures this on a 1-DOF plant); the ghost lasts the rest of the
-    /// run while the event itself lasts 2 s, so relative to the window's RMS it weighs more.
-    steady: f64,
-    /// Absolute RMS where the command is zero: rad and N m.
-    abs_rad: f64,
-    abs_nm: f64,
-}
-
-const PAPER: Tol = Tol {
-    periodic: 0.05,
-    event: 0.10,
-    steady: 0.15,
-    abs_rad: 2e-3,
-    abs_nm: 0.5,
-};
-
-/// Joint 3 (U) in Table III: Jn = 0.008 kg m² (the twin's 0.011), Ki = 400 s⁻², Kd = 40 s⁻¹,
-/// g = 100-300 rad/s. Its PD tracks with |s²/(s² + Kd s + Ki)| = 2.4% at π rad/s and 9% at
-/// 2π rad/s (the operator's second harmonic in PIAV), and joint 1-2 coupling torques (not in
-/// the RTOB's model) act on its tiny inertia; in PIAV its virtual impedance (Jv = 0.1, Dv = 5,
-/// Kv = 100: 32 rad/s) is faster than that PD, whose tracking error at 30 rad/s is
-/// |s²/(s² + Kd s + Ki)| ≈ 0.7. So joint 3's periodic errors reach a third where its
-/// impedance is involved and ~6% otherwise.
-const JOINT_3: Tol = Tol {
-    periodic: 0.10,
-    event: 0.15,
-    steady: 0.15,
-    abs_rad: 1e-2,
-    abs_nm: 0.5,
-};
-
-/// Asserts every objective: relative RMS within tolerance where there is a reference, else
-/// the absolute RMS.
-fn check(name: &str, tol: Tol, joint3: Tol) {
     let mut failures = Vec::new();
-    for o in objectives(name) {
-        let t = if o.joint == "joint_3_u" { joint3 } else { tol };
-        let rel = match (o.part, o.window.as_str()) {
-            (patwin::sim::Part::Periodic, _) => t.periodic,
-            (patwin::sim::Part::Aperiodic, "event") => t.event,
-            _ => t.steady,
-        };
-        let abs = if o.units == "N m" {
-            t.abs_nm
-        } else {
-            t.abs_rad
-        };
-        match o.relative_rms_error {
-            Some(r) if o.reference_rms > 10.0 * abs => {
-                if r >= rel {
-                    failures.push(format!(
-                        "{}: relative rms error {:.2}% > {:.0}%",
-                        o.name,
-                        100.0 * r,
-                        100.0 * rel
-                    ));
-                }
-            }
-            _ => {
-                if o.rms_error >= abs {
-                    failures.push(format!(
-                        "{}: rms error {:.3e} {} > {abs:.1e}",
-                        o.name, o.rms_error, o.units
-                    ));
-                }
-            }
-        }
+    for o in &summary.objectives {
+        check_objective(o, &mut failures);
     }
-    assert!(failures.is_empty(), "{name}:\n{}", failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{name}:\n{}\n{}",
+        failures.join("\n"),
+        summary.table()
+    );
+}
+
+fn check_objective(o: &Objective, failures: &mut Vec<String>) {
+    let min = if o.kind == Kind::Force {
+        MIN_REFERENCE_N_M
+    } else {
+        MIN_REFERENCE_RAD
+    };
+    let rel = |r: Option<f64>| r.map_or("-".to_string(), |r| format!("{:.2}%", 100.0 * r));
+    if o.graded_s < patwin::sim::objectives::MIN_WINDOW_S {
+        return;
+    }
+    if o.truth.reference_rms < min {
+        failures.push(format!(
+            "{}: nothing to grade: reference {:.3e} {} < {min:.0e}",
+            o.name, o.truth.reference_rms, o.units
+        ));
+    }
+    if o.verdict != Verdict::Pass {
+        failures.push(format!(
+            "{}: {:?}: truth {} (estimate {}) against {:.1}%",
+            o.name,
+            o.verdict,
+            rel(o.truth.relative_rms_error),
+            rel(o.estimate.relative_rms_error),
+            100.0 * o.threshold
+        ));
+    }
+}
+
+#[test]
+fn position_meets_its_objective_until_the_protective_stop() {
+    check("position", Ending::ProtectiveStop);
+}
+
+#[test]
+fn force_meets_its_objective() {
+    check("force", Ending::Completed);
+}
+
+#[test]
+fn impedance_meets_its_objective() {
+    check("impedance", Ending::Completed);
 }
 
 #[test]
 fn pvaf_meets_both_objectives() {
-    check("pvaf", PAPER, JOINT_3);
+    check("pvaf", Ending::Completed);
 }
 
 #[test]
 fn pfav_meets_both_objectives() {
-    check("pfav", PAPER, JOINT_3);
+    check("pfav", Ending::Completed);
 }
 
 #[test]
 fn pvai_meets_both_objectives() {
-    check("pvai", PAPER, JOINT_3);
+    check("pvai", Ending::Completed);
 }
 
 #[test]
 fn piav_meets_both_objectives() {
-    check(
-        "piav",
-        PAPER,
-        Tol {
-            periodic: 0.40,
-            abs_rad: 2e-2,
-            ..JOINT_3
-        },
-    );
+    check("piav", Ending::Completed);
 }
 
 #[test]
 fn pfai_meets_both_objectives() {
-    check("pfai", PAPER, JOINT_3);
+    check("pfai", Ending::Completed);
 }
 
-/// PIAF's aperiodic force command is 0 N while the operator moves the arm with up to ~30 N: the
-/// force loop follows the hand through the DOB's and the RTOB's 500 rad/s; its residual is a
-/// few N at the tool (1.5 N m at the 0.366 m lever, about a tenth of the operator's force).
 #[test]
 fn piaf_meets_both_objectives() {
-    check(
-        "piaf",
-        Tol {
-            abs_nm: 1.5,
-            ..PAPER
-        },
-        JOINT_3,
-    );
+    check("piaf", Ending::Completed);
 }

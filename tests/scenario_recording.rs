@@ -9,7 +9,7 @@ use std::time::Duration;
 use common::*;
 use patwin::record::read::summarize;
 
-const EVERY_TICK: [&str; 5] = ["/joints", "/pa", "/command", "/task", "/contact"];
+const EVERY_TICK: [&str; 6] = ["/joints", "/pa", "/truth", "/command", "/task", "/contact"];
 
 #[test]
 fn a_run_records_every_topic_of_the_contract() {

@@ -9,6 +9,7 @@ pub mod figures;
 pub mod inspect;
 pub mod plot;
 pub mod run;
+pub mod verify;
 
 /// Digital twin of a MOTOMAN YR-UPJ3 arm for periodic/aperiodic motion control.
 #[derive(Debug, Parser)]
@@ -35,6 +36,9 @@ pub enum Command {
     /// The robot model as the twin sees it: joints, limits, motors, friction, armature, masses;
     /// at a posture the tool pose, gravity torques and mass-matrix diagonal.
     Inspect(inspect::InspectArgs),
+    /// The paper's nine experiments in parallel, every objective graded from the twin's truth
+    /// against its threshold: one table, exit 2 if any fails.
+    Verify(verify::VerifyArgs),
     /// PNG figures of a recording in the style of the paper's Fig. 9 and 10.
     Plot(plot::PlotArgs),
     /// The paper's analysis figures (Fig. 3, 4, 5, 7) from patwin's own code, PNG + CSV.
@@ -52,6 +56,7 @@ pub fn main() -> i32 {
         Command::Analyze { cmd } => analyze::run(cmd),
         Command::Plot(a) => plot::run(a),
         Command::Figures(a) => figures::run(a),
+        Command::Verify(a) => verify::run(a),
     };
     match result {
         Ok(code) => code,

@@ -18,6 +18,9 @@ pub struct RunArgs {
     /// The recording (default runs/<scenario name>.mcap).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Record nothing (the summary only; faster).
+    #[arg(long, conflicts_with = "out")]
+    pub no_record: bool,
     /// Simulated duration (s), overriding the scenario's.
     #[arg(long)]
     pub duration: Option<f64>,
@@ -85,7 +88,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
     let summary = sim::run(
         setup,
         RunOptions {
-            out: Some(out),
+            out: (!args.no_record).then_some(out),
             interrupt: Some(interrupt_flag()),
             progress: Some(&mut progress),
             ..RunOptions::default()

@@ -26,7 +26,11 @@ impl Environment {
         let mut add = |c: ColliderHandle| {
             for pair in world.narrow_phase.contact_pairs_with(c) {
                 let mine_first = pair.collider1 == c;
-                let other = if mine_first { pair.collider2 } else { pair.collider1 };
+                let other = if mine_first {
+                    pair.collider2
+                } else {
+                    pair.collider1
+                };
                 // A contact between two arm colliders is internal (and never happens: the
                 // link collision groups exclude it); count each external pair once.
                 if arm_side(other) {

@@ -202,12 +202,6 @@ impl CommandGenerator {
         Ok(g)
     }
 
-    /// [`Self::eval`] with the error as its message, for callers that report it as text (the
-    /// simulation loop's `Ending::Failed`).
-    pub fn at(&mut self, t: f64) -> Result<&[Commands], String> {
-        self.eval(t).map_err(|e| e.to_string())
-    }
-
     /// Commands at time `t` (s), one per controlled joint; the commanded tool position is
     /// [`Self::tool_command`]. An error ([`CommandError::Unreachable`]) when the tool path
     /// leaves the reachable space.

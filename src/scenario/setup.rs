@@ -286,6 +286,40 @@ impl Setup {
                 ));
             }
         }
+        let v = &s.verdict;
+        if !(v.threshold > 0.0 && v.threshold <= 1.0) {
+            return Err(err(
+                "verdict.threshold",
+                format!("{} must be in (0, 1]", v.threshold),
+            ));
+        }
+        let objective_names = crate::sim::objectives::objective_names(c.control_type, &c.joints);
+        for (k, b) in v.bounds.iter().enumerate() {
+            if !(b.relative > 0.0 && b.relative <= 1.0) {
+                return Err(err(
+                    &format!("verdict.bounds[{k}].relative"),
+                    format!("{} must be in (0, 1]", b.relative),
+                ));
+            }
+            if !objective_names.iter().any(|n| n.starts_with(&b.objective))
+                || b.objective.is_empty()
+            {
+                return Err(err(
+                    &format!("verdict.bounds[{k}].objective"),
+                    format!(
+                        "'{}' names no objective of this scenario ({})",
+                        b.objective,
+                        objective_names.join(", ")
+                    ),
+                ));
+            }
+            if b.why.trim().is_empty() {
+                return Err(err(
+                    &format!("verdict.bounds[{k}].why"),
+                    "a bound other than the threshold needs its derivation".to_string(),
+                ));
+            }
+        }
         if !(s.record.tf_rate_hz >= 100.0 && s.record.tf_rate_hz <= 1.0 / s.ts_s) {
             return Err(err(
                 "record.tf_rate_hz",

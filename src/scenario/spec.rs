@@ -46,6 +46,46 @@ pub struct Scenario {
     pub nominal: NominalSpec,
     #[serde(default)]
     pub record: RecordSpec,
+    /// The thresholds the summary's verdict grades the objectives against.
+    #[serde(default)]
+    pub verdict: VerdictSpec,
+}
+
+/// Thresholds of the verdict: relative RMS errors graded from the truth.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VerdictSpec {
+    /// Relative RMS error every objective must stay within (default 0.05).
+    #[serde(default = "default_threshold")]
+    pub threshold: f64,
+    /// Objectives for which physics sets a larger bound, each with its derivation.
+    #[serde(default)]
+    pub bounds: Vec<BoundSpec>,
+}
+
+impl Default for VerdictSpec {
+    fn default() -> Self {
+        Self {
+            threshold: default_threshold(),
+            bounds: Vec::new(),
+        }
+    }
+}
+
+fn default_threshold() -> f64 {
+    crate::sim::objectives::DEFAULT_THRESHOLD
+}
+
+/// A bound other than the default threshold, for the objectives whose names start with
+/// `objective` (e.g. "joint_3_u periodic impedance": both its windows).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundSpec {
+    pub objective: String,
+    /// Relative RMS error (0-1].
+    pub relative: f64,
+    /// Why physics allows no less (shown in the summary).
+    pub why: String,
 }
 
 fn default_ts() -> f64 {
@@ -233,4 +273,39 @@ fn one() -> f64 {
 }
 fn one_usize() -> usize {
     1
+}
+
+impl Scenario {
+    /// Moves every aperiodic event (command windows that start after t = 0, `events_s`, the
+    /// operator's touch) `dt` seconds earlier and shortens the run by `dt`: e.g. the paper's
+    /// events at 36-38 s happen at 16-18 s of a 20 s run, still two PASF periods after the
+    /// switch at 10 s. Periodic commands, the start-up and the grasp's path stay as they are.
+    pub fn shift_events(&mut self, dt: f64) {
+        let c = &mut self.commands;
+        for map in [
+            &mut c.position_periodic,
+            &mut c.position_aperiodic,
+            &mut c.force_periodic,
+            &mut c.force_aperiodic,
+        ] {
+            for waves in map.values_mut() {
+                for w in waves {
+                    if w.from_s > 0.0 {
+                        w.from_s -= dt;
+                    }
+                    if let Some(u) = &mut w.until_s {
+                        *u -= dt;
+                    }
+                }
+            }
+        }
+        for e in &mut self.events_s {
+            e[0] -= dt;
+            e[1] -= dt;
+        }
+        if let Some(t) = self.operator.as_mut().and_then(|o| o.touch.as_mut()) {
+            t.touch_time_s -= dt;
+        }
+        self.duration_s -= dt;
+    }
 }

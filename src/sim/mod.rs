@@ -95,6 +95,12 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
         .collect();
     let theta0: Vec<f64> = setup.controlled.iter().map(|&j| setup.q0[j]).collect();
     let preload = setup.commands.preload().to_vec();
+    let bounds: Vec<(String, f64, String)> = s
+        .verdict
+        .bounds
+        .iter()
+        .map(|b| (b.objective.clone(), b.relative, b.why.clone()))
+        .collect();
     let mut evaluator = Evaluator::new(&EvaluatorSpec {
         control: s.control.control_type,
         joints: &controlled_names,
@@ -106,7 +112,8 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
         end: setup.duration_s,
         events: &s.events_s,
         arc_radius: setup.commands.arc_radius(),
-        threshold: objectives::DEFAULT_THRESHOLD,
+        threshold: s.verdict.threshold,
+        bounds: &bounds,
     })
     .ok();
     let mut truth = TruthObserver::new(pasf, ts, m).ok();
@@ -161,8 +168,8 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
             // Sense and control.
             let theta = setup.twin.measured_positions();
             setup.model.gravity_torques_into(theta, &mut tau_g);
-            if let Err(e) = setup.commands.at(t) {
-                ending = Ending::Failed(e);
+            if let Err(e) = setup.commands.eval(t) {
+                ending = Ending::Failed(e.to_string());
                 break;
             }
             let cmds = setup.commands.last();

@@ -39,6 +39,10 @@ use crate::control::{Commands, ControlError, ControlType, ImpedanceFilter};
 /// README's verify table for the bounds that physics sets instead).
 pub const DEFAULT_THRESHOLD: f64 = 0.05;
 
+/// A window with less graded time than this (s), e.g. an event cut short by a protective stop,
+/// is reported without a verdict: too short to say anything about a 2 s period.
+pub const MIN_WINDOW_S: f64 = 0.5;
+
 /// Time after each edge of an aperiodic event that the objectives leave out (s): the
 /// controller's own settling after a step of the command or of the environment.
 pub const SETTLE_S: f64 = 0.5;
@@ -97,6 +101,25 @@ pub fn kinds(c: ControlType) -> (Kind, Kind) {
         ControlType::Pfai => (F, I),
         ControlType::Piaf => (I, F),
     }
+}
+
+/// The names of the objectives `control` grades on `joints` (without window suffixes), as
+/// [`Objective::name`] begins.
+pub fn objective_names(control: ControlType, joints: &[String]) -> Vec<String> {
+    let (kp, ka) = kinds(control);
+    let parts: &[(Part, Kind)] = if control.is_pa() {
+        &[(Part::Periodic, kp), (Part::Aperiodic, ka)]
+    } else {
+        &[(Part::Whole, kp)]
+    };
+    joints
+        .iter()
+        .flat_map(|j| {
+            parts
+                .iter()
+                .map(move |(p, k)| format!("{j} {} {}", p.name(), k.name()))
+        })
+        .collect()
 }
 
 /// One joint's signals in one tick, whole and separated: the controller's estimates or the
@@ -163,6 +186,9 @@ pub struct Objective {
     pub window: String,
     pub from_s: f64,
     pub until_s: f64,
+    /// Time graded (s): the window without the settling after event edges and without what
+    /// came after a protective stop. Below [`MIN_WINDOW_S`] there is no verdict.
+    pub graded_s: f64,
     /// What the relative error divides by.
     pub reference: &'static str,
     /// Graded from the twin's truth: the verdict's source.
@@ -171,6 +197,9 @@ pub struct Objective {
     pub estimate: Grade,
     /// Relative RMS error the truth must stay within.
     pub threshold: f64,
+    /// Why the threshold differs from the default, where it does.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub threshold_why: Option<String>,
     pub verdict: Verdict,
     /// "rad" or "N m".
     pub units: &'static str,
@@ -311,7 +340,10 @@ pub struct EvaluatorSpec<'a> {
     pub events: &'a [[f64; 2]],
     /// Metres (and newtons) per joint unit for the task-space figures.
     pub arc_radius: Option<f64>,
+    /// Relative RMS error an objective must stay within ...
     pub threshold: f64,
+    /// ... unless its name starts with one of these: (name prefix, bound, why).
+    pub bounds: &'a [(String, f64, String)],
 }
 
 /// Accumulates the objectives tick by tick (no allocation per tick).
@@ -324,6 +356,7 @@ pub struct Evaluator {
     events: Vec<[f64; 2]>,
     ts: f64,
     threshold: f64,
+    bounds: Vec<(String, f64, String)>,
     steady_from: f64,
     last_t: f64,
     /// Which windows take the current tick (scratch, one per window).
@@ -391,6 +424,7 @@ impl Evaluator {
             events: spec.events.to_vec(),
             ts: spec.ts,
             threshold: spec.threshold,
+            bounds: spec.bounds.to_vec(),
             steady_from: spec.steady_from,
             last_t: f64::NEG_INFINITY,
             active: vec![false; windows.len()],
@@ -410,9 +444,10 @@ impl Evaluator {
         running: bool,
     ) {
         // The steady window skips the first SETTLE_S after each edge of an event.
-        let settling = self.events.iter().any(|ev| {
-            (t >= ev[0] && t < ev[0] + SETTLE_S) || (t >= ev[1] && t < ev[1] + SETTLE_S)
-        });
+        let settling = self
+            .events
+            .iter()
+            .any(|ev| (t >= ev[0] && t < ev[0] + SETTLE_S) || (t >= ev[1] && t < ev[1] + SETTLE_S));
         for (a, (name, from, until)) in self.active.iter_mut().zip(&self.windows) {
             *a = running && t >= *from && t <= *until && !(settling && *name == "steady");
         }
@@ -428,7 +463,11 @@ impl Evaluator {
                 Part::Whole => (c.theta_p + c.theta_a, c.f_p + c.f_a),
             };
             let (jv, dv, kv) = tr.gains;
-            for (src, sig) in tr.sources.iter_mut().zip([&truth[tr.joint], &estimate[tr.joint]]) {
+            for (src, sig) in tr
+                .sources
+                .iter_mut()
+                .zip([&truth[tr.joint], &estimate[tr.joint]])
+            {
                 let (theta, v, f) = sig.part(tr.part);
                 let y = src.imp.as_mut().map(|h| h.step(f).position).unwrap_or(0.0);
                 let a = src.v_prev.map(|vp| (v - vp) / ts).unwrap_or(0.0);
@@ -445,12 +484,21 @@ impl Evaluator {
                     Reference::YieldMotion => y,
                     // The part's own motion (about the initial angle for the whole signal).
                     Reference::ResistForce => {
-                        let rest = if tr.part == Part::Aperiodic { 0.0 } else { theta_cmd };
+                        let rest = if tr.part == Part::Aperiodic {
+                            0.0
+                        } else {
+                            theta_cmd
+                        };
                         jv * a + dv * v + kv * (theta - rest)
                     }
                     _ => 0.0,
                 };
-                for (acc, _) in src.windows.iter_mut().zip(&self.active).filter(|(_, a)| **a) {
+                for (acc, _) in src
+                    .windows
+                    .iter_mut()
+                    .zip(&self.active)
+                    .filter(|(_, a)| **a)
+                {
                     acc.add(e, r, alt);
                 }
             }
@@ -481,24 +529,34 @@ impl Evaluator {
                 } else {
                     String::new()
                 };
+                let name = format!(
+                    "{} {} {}{suffix}",
+                    self.names[tr.joint],
+                    tr.part.name(),
+                    tr.kind.name()
+                );
+                let (threshold, why) = self
+                    .bounds
+                    .iter()
+                    .find(|(prefix, _, _)| name.starts_with(prefix.as_str()))
+                    .map(|(_, b, why)| (*b, Some(why.clone())))
+                    .unwrap_or((self.threshold, None));
+                let graded_s = tr.sources[0].windows[w].n as f64 * self.ts;
                 let verdict = match (reference, truth.relative_rms_error) {
+                    _ if graded_s < MIN_WINDOW_S => Verdict::Ungraded,
                     (Reference::None, _) | (_, None) => Verdict::Ungraded,
-                    (_, Some(r)) if r <= self.threshold => Verdict::Pass,
+                    (_, Some(r)) if r <= threshold => Verdict::Pass,
                     _ => Verdict::Fail,
                 };
                 out.push(Objective {
-                    name: format!(
-                        "{} {} {}{suffix}",
-                        self.names[tr.joint],
-                        tr.part.name(),
-                        tr.kind.name()
-                    ),
+                    name,
                     joint: self.names[tr.joint].clone(),
                     part: tr.part,
                     kind: tr.kind,
                     window: window.to_string(),
                     from_s: *from,
                     until_s: until.min(self.last_t.max(*from)),
+                    graded_s,
                     reference: reference.describe(tr.kind),
                     task: self.arc_radius.map(|r| {
                         let scale = if force { 1.0 / r } else { 1000.0 * r };
@@ -511,7 +569,8 @@ impl Evaluator {
                     }),
                     truth,
                     estimate,
-                    threshold: self.threshold,
+                    threshold,
+                    threshold_why: why,
                     verdict,
                     units: if force { "N m" } else { "rad" },
                 });

@@ -20,36 +20,10 @@ pub fn load(name: &str) -> Scenario {
     patwin::scenario::load(&scenario_path(name)).expect("bundled scenario parses")
 }
 
-/// Moves every aperiodic event (command windows, `events_s`, the operator's touch) `dt`
-/// seconds earlier and shortens the run by `dt`: the paper's events at 36-38 s happen at
-/// 16-18 s, still two PASF periods after the switch at 10 s, and the test runs half as long.
+/// Moves every aperiodic event `dt` seconds earlier and shortens the run by `dt`
+/// ([`Scenario::shift_events`]).
 pub fn shift_events(s: &mut Scenario, dt: f64) {
-    let c = &mut s.commands;
-    for map in [
-        &mut c.position_periodic,
-        &mut c.position_aperiodic,
-        &mut c.force_periodic,
-        &mut c.force_aperiodic,
-    ] {
-        for waves in map.values_mut() {
-            for w in waves {
-                if w.from_s > 0.0 {
-                    w.from_s -= dt;
-                }
-                if let Some(u) = &mut w.until_s {
-                    *u -= dt;
-                }
-            }
-        }
-    }
-    for e in &mut s.events_s {
-        e[0] -= dt;
-        e[1] -= dt;
-    }
-    if let Some(t) = s.operator.as_mut().and_then(|o| o.touch.as_mut()) {
-        t.touch_time_s -= dt;
-    }
-    s.duration_s -= dt;
+    s.shift_events(dt);
 }
 
 /// What a test keeps of each tick (joint 0 of the controlled joints).

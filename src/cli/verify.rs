@@ -1,0 +1,60 @@
+//! `patwin verify`: the nine experiments, graded from the truth, in one table.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+
+use crate::verify::{VerifyOptions, verify};
+
+/// Arguments of `patwin verify`.
+#[derive(Debug, clap::Args)]
+pub struct VerifyArgs {
+    /// Directory holding the nine experiments (`<type>.json`).
+    #[arg(long, default_value = "scenarios")]
+    pub scenarios: PathBuf,
+    /// Runs at once (default: one per core).
+    #[arg(long, default_value_t = 0)]
+    pub jobs: usize,
+    /// Shorten every run to this many seconds, moving its aperiodic events earlier (at least
+    /// the start-up, two periods and an event: 20 s for the bundled experiments).
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Write the report as JSON to this file.
+    #[arg(long, default_value = "runs/verify.json")]
+    pub out: PathBuf,
+    /// Record every run as MCAP in this directory.
+    #[arg(long)]
+    pub record: Option<PathBuf>,
+    /// Print the report as JSON on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Exit 0 when every experiment passes, 2 when one fails, 1 on an error.
+pub fn run(args: VerifyArgs) -> anyhow::Result<i32> {
+    if let Some(d) = args.duration
+        && !(d > 0.0 && d.is_finite())
+    {
+        anyhow::bail!("--duration: {d} s must be a positive number");
+    }
+    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| {
+            format!("--out {}: cannot create its directory", args.out.display())
+        })?;
+    }
+    let mut opts = VerifyOptions::experiments(&args.scenarios);
+    opts.jobs = args.jobs;
+    opts.duration_s = args.duration;
+    opts.record_dir = args.record.clone();
+    let report = verify(&opts);
+    let json = serde_json::to_string_pretty(&report)?;
+    std::fs::write(&args.out, &json)
+        .with_context(|| format!("--out {}: cannot write the report", args.out.display()))?;
+    if args.json {
+        println!("{json}");
+    } else {
+        print!("{}", report.table());
+        eprintln!("report: {}", args.out.display());
+    }
+    Ok(if report.passed { 0 } else { 2 })
+}

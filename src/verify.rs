@@ -1,0 +1,260 @@
+//! `patwin verify`: the paper's nine experiments (Table III, Section IV-A) run side by side,
+//! every objective graded from the twin's truth against its threshold, in one table.
+
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::scenario::{Setup, load};
+use crate::sim::{self, Ending, Objective, RunOptions, Summary, Verdict};
+
+/// The nine experiments, as `scenarios/<name>.json`: the three conventional controls, then the
+/// six P/A controls.
+pub const EXPERIMENTS: [&str; 9] = [
+    "position",
+    "force",
+    "impedance",
+    "pvaf",
+    "pfav",
+    "pvai",
+    "piav",
+    "pfai",
+    "piaf",
+];
+
+/// How to verify.
+#[derive(Debug, Clone, Default)]
+pub struct VerifyOptions {
+    /// The scenario files to run.
+    pub scenarios: Vec<PathBuf>,
+    /// Runs at once (0: one per core).
+    pub jobs: usize,
+    /// Shorten every run to this many seconds, its aperiodic events moved earlier
+    /// ([`crate::scenario::Scenario::shift_events`]); `None`: the scenarios' own durations.
+    pub duration_s: Option<f64>,
+    /// Record each run as `<dir>/<name>.mcap`; `None` records nothing.
+    pub record_dir: Option<PathBuf>,
+}
+
+impl VerifyOptions {
+    /// The nine bundled experiments in `dir` (normally `scenarios/`).
+    pub fn experiments(dir: &Path) -> Self {
+        Self {
+            scenarios: EXPERIMENTS
+                .iter()
+                .map(|n| dir.join(format!("{n}.json")))
+                .collect(),
+            ..Self::default()
+        }
+    }
+}
+
+/// One experiment's outcome.
+#[derive(Debug, Clone, Serialize)]
+pub struct ExperimentResult {
+    /// The scenario's name (`pvaf`), or the file's stem when it did not build.
+    pub experiment: String,
+    pub scenario: String,
+    pub control: String,
+    /// How the run ended; `None` when it did not build (`error` says why).
+    pub ending: Option<Ending>,
+    /// "no stop", or the protective stop's time, body, force and reason.
+    pub safety: String,
+    pub max_wall_force_n: f64,
+    pub max_operator_force_n: f64,
+    pub sim_seconds: f64,
+    pub wall_seconds: f64,
+    pub objectives: Vec<Objective>,
+    pub warnings: Vec<String>,
+    /// Every graded objective passed (at least one), and the run did not fail or diverge.
+    pub passed: bool,
+    pub error: Option<String>,
+}
+
+/// All experiments' outcomes.
+#[derive(Debug, Clone, Serialize)]
+pub struct VerifyReport {
+    pub experiments: Vec<ExperimentResult>,
+    /// Every experiment passed.
+    pub passed: bool,
+    /// Objectives that passed and failed, all experiments.
+    pub objectives_passed: usize,
+    pub objectives_failed: usize,
+}
+
+/// Runs the experiments (in parallel) and grades them.
+pub fn verify(opts: &VerifyOptions) -> VerifyReport {
+    let jobs = if opts.jobs == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        opts.jobs
+    };
+    let run_all = || -> Vec<ExperimentResult> {
+        opts.scenarios
+            .par_iter()
+            .map(|path| run_one(path, opts))
+            .collect()
+    };
+    let experiments = match rayon::ThreadPoolBuilder::new().num_threads(jobs).build() {
+        Ok(pool) => pool.install(run_all),
+        Err(_) => run_all(),
+    };
+    let count = |v| {
+        experiments
+            .iter()
+            .flat_map(|e| &e.objectives)
+            .filter(|o| o.verdict == v)
+            .count()
+    };
+    VerifyReport {
+        passed: experiments.iter().all(|e| e.passed),
+        objectives_passed: count(Verdict::Pass),
+        objectives_failed: count(Verdict::Fail),
+        experiments,
+    }
+}
+
+fn run_one(path: &Path, opts: &VerifyOptions) -> ExperimentResult {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let failed = |error: String| ExperimentResult {
+        experiment: stem.clone(),
+        scenario: path.display().to_string(),
+        control: String::new(),
+        ending: None,
+        safety: String::new(),
+        max_wall_force_n: 0.0,
+        max_operator_force_n: 0.0,
+        sim_seconds: 0.0,
+        wall_seconds: 0.0,
+        objectives: Vec::new(),
+        warnings: Vec::new(),
+        passed: false,
+        error: Some(error),
+    };
+    let mut scenario = match load(path) {
+        Ok(s) => s,
+        Err(e) => return failed(e.to_string()),
+    };
+    if let Some(d) = opts.duration_s {
+        scenario.shift_events(scenario.duration_s - d);
+    }
+    let out = opts
+        .record_dir
+        .as_ref()
+        .map(|d| d.join(format!("{}.mcap", scenario.name)));
+    let setup = match Setup::build(scenario, path, None) {
+        Ok(s) => s,
+        Err(e) => return failed(e.to_string()),
+    };
+    let summary = sim::run(
+        setup,
+        RunOptions {
+            out,
+            interrupt: Some(crate::cli::run::interrupt_flag()),
+            ..RunOptions::default()
+        },
+    );
+    result(path, summary)
+}
+
+fn result(path: &Path, s: Summary) -> ExperimentResult {
+    let safety = match &s.protective_stop {
+        Some(t) => format!(
+            "stop at {:.2} s: {} {:.0} N ({})",
+            t.time_s, t.body, t.force_n, t.reason
+        ),
+        None => "no stop".into(),
+    };
+    let ran = matches!(s.ending, Ending::Completed | Ending::ProtectiveStop);
+    ExperimentResult {
+        experiment: s.scenario.clone(),
+        scenario: path.display().to_string(),
+        control: s.control.clone(),
+        passed: ran && s.passed(),
+        error: match &s.ending {
+            Ending::Diverged(r) => Some(format!("diverged: {r}")),
+            Ending::Failed(r) => Some(r.clone()),
+            Ending::Interrupted => Some("interrupted".into()),
+            _ => None,
+        },
+        ending: Some(s.ending),
+        safety,
+        max_wall_force_n: s.max_wall_force_n,
+        max_operator_force_n: s.max_operator_force_n,
+        sim_seconds: s.sim_seconds,
+        wall_seconds: s.wall_seconds,
+        objectives: s.objectives,
+        warnings: s.warnings,
+    }
+}
+
+impl VerifyReport {
+    /// The table: one row per objective (truth-graded), the experiment's forces and safety
+    /// outcome on its first row.
+    pub fn table(&self) -> String {
+        use std::fmt::Write;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "{:<10} {:<44} {:>8} {:>8} {:>6} {:<7} {:>7} {:>7}  safety",
+            "experiment", "objective", "truth", "estimate", "limit", "verdict", "wall N", "hand N"
+        );
+        let pct = |r: Option<f64>| {
+            r.map(|r| format!("{:.2}%", 100.0 * r))
+                .unwrap_or_else(|| "-".into())
+        };
+        for e in &self.experiments {
+            if let Some(err) = &e.error
+                && e.objectives.is_empty()
+            {
+                let _ = writeln!(s, "{:<10} error: {err}", e.experiment);
+                continue;
+            }
+            for (i, o) in e.objectives.iter().enumerate() {
+                let objective = o.name.strip_prefix("joint_").unwrap_or(&o.name);
+                let (wall, hand, safety) = if i == 0 {
+                    (
+                        format!("{:.0}", e.max_wall_force_n),
+                        format!("{:.0}", e.max_operator_force_n),
+                        e.safety.as_str(),
+                    )
+                } else {
+                    (String::new(), String::new(), "")
+                };
+                let _ = writeln!(
+                    s,
+                    "{:<10} {:<44} {:>8} {:>8} {:>5.1}% {:<7} {:>7} {:>7}  {}",
+                    if i == 0 { e.experiment.as_str() } else { "" },
+                    objective,
+                    pct(o.truth.relative_rms_error),
+                    pct(o.estimate.relative_rms_error),
+                    100.0 * o.threshold,
+                    match o.verdict {
+                        Verdict::Pass => "pass",
+                        Verdict::Fail => "FAIL",
+                        Verdict::Ungraded => "-",
+                    },
+                    wall,
+                    hand,
+                    safety
+                );
+            }
+            if let Some(err) = &e.error {
+                let _ = writeln!(s, "{:<10} error: {err}", "");
+            }
+        }
+        let _ = writeln!(
+            s,
+            "{} of {} experiments pass; objectives: {} pass, {} fail",
+            self.experiments.iter().filter(|e| e.passed).count(),
+            self.experiments.len(),
+            self.objectives_passed,
+            self.objectives_failed
+        );
+        s
+    }
+}

@@ -1,0 +1,211 @@
+//! The evaluator of Table I's objectives on synthetic signals whose errors are known: the
+//! relative RMS errors, the references for commands that hold still, the verdict against the
+//! threshold and the bounds, short windows, and truth and estimate graded apart.
+
+use patwin::control::{Commands, ControlType};
+use patwin::sim::objectives::{EvaluatorSpec, ImpedanceGains, MIN_WINDOW_S};
+use patwin::sim::{Evaluator, Kind, Objective, Part, Signals, Verdict};
+
+const TS: f64 = 1e-3;
+const W: f64 = std::f64::consts::PI;
+
+struct Spec {
+    control: ControlType,
+    imp: ImpedanceGains,
+    events: Vec<[f64; 2]>,
+    bounds: Vec<(String, f64, String)>,
+    end: f64,
+}
+
+fn evaluator(s: &Spec) -> Evaluator {
+    let joints = ["j".to_string()];
+    Evaluator::new(&EvaluatorSpec {
+        control: s.control,
+        joints: &joints,
+        impedance: &[s.imp],
+        theta0: &[0.5],
+        preload: &[10.0],
+        ts: TS,
+        steady_from: 2.0,
+        end: s.end,
+        events: &s.events,
+        arc_radius: None,
+        threshold: 0.05,
+        bounds: &s.bounds,
+    })
+    .unwrap()
+}
+
+/// Runs `f(t) -> (command, truth, estimate)` from 0 to `end` and returns the objectives.
+fn grade(
+    s: &Spec,
+    stop_at: f64,
+    f: impl Fn(f64) -> (Commands, Signals, Signals),
+) -> Vec<Objective> {
+    let mut ev = evaluator(s);
+    let n = (s.end / TS).round() as usize;
+    for k in 0..=n {
+        let t = k as f64 * TS;
+        let (c, truth, est) = f(t);
+        ev.push(t, &[c], &[truth], &[est], t < stop_at);
+    }
+    ev.objectives()
+}
+
+fn find<'a>(o: &'a [Objective], part: Part, window: &str) -> &'a Objective {
+    o.iter()
+        .find(|o| o.part == part && o.window == window)
+        .unwrap_or_else(|| panic!("no {part:?} {window} objective"))
+}
+
+#[test]
+fn periodic_position_error_relative_to_the_commanded_motion() {
+    let s = Spec {
+        control: ControlType::Pvaf,
+        imp: (0.0, 0.0, 0.0),
+        events: vec![],
+        bounds: vec![],
+        end: 10.0,
+    };
+    // Truth lags 3 % of the motion, the estimate 1 %: truth fails, the estimate would pass.
+    let o = grade(&s, f64::INFINITY, |t| {
+        let m = 0.1 * (W * t).sin();
+        let c = Commands {
+            theta_p: 0.5 + m,
+            f_p: 10.0,
+            ..Commands::default()
+        };
+        let truth = Signals {
+            theta_p: 0.5 + 0.97 * m,
+            f_p: 10.0,
+            ..Signals::default()
+        };
+        let est = Signals {
+            theta_p: 0.5 + 0.99 * m,
+            f_p: 10.0,
+            ..Signals::default()
+        };
+        (c, truth, est)
+    });
+    let p = find(&o, Part::Periodic, "steady");
+    assert_eq!(p.kind, Kind::Velocity);
+    assert!(p.name.ends_with("periodic position"), "{}", p.name);
+    let r = p.truth.relative_rms_error.unwrap();
+    assert!((r - 0.03).abs() < 1e-3, "truth {r}");
+    let r = p.estimate.relative_rms_error.unwrap();
+    assert!((r - 0.01).abs() < 1e-3, "estimate {r}");
+    assert!((p.truth.reference_rms - 0.1 / 2f64.sqrt()).abs() < 2e-3);
+    assert_eq!(p.verdict, Verdict::Pass);
+    assert!((p.graded_s - 8.0).abs() < 2.0 * TS);
+}
+
+#[test]
+fn a_bound_replaces_the_threshold_for_its_objectives_only() {
+    let s = Spec {
+        control: ControlType::Pvaf,
+        imp: (0.0, 0.0, 0.0),
+        events: vec![],
+        bounds: vec![("j periodic".into(), 0.08, "derived".into())],
+        end: 10.0,
+    };
+    let o = grade(&s, f64::INFINITY, |t| {
+        let m = 0.1 * (W * t).sin();
+        let c = Commands {
+            theta_p: 0.5 + m,
+            f_a: 5.0 * (0.3 * t).sin(),
+            f_p: 10.0,
+            ..Commands::default()
+        };
+        let x = Signals {
+            theta_p: 0.5 + 0.94 * m,
+            f_p: 10.0,
+            f_a: 0.94 * c.f_a,
+            ..Signals::default()
+        };
+        (c, x, x)
+    });
+    let p = find(&o, Part::Periodic, "steady");
+    assert_eq!((p.threshold, p.verdict), (0.08, Verdict::Pass));
+    assert_eq!(p.threshold_why.as_deref(), Some("derived"));
+    let a = find(&o, Part::Aperiodic, "steady");
+    assert_eq!((a.threshold, a.verdict), (0.05, Verdict::Fail));
+    assert!((a.truth.relative_rms_error.unwrap() - 0.06).abs() < 1e-3);
+}
+
+#[test]
+fn a_zero_force_command_is_graded_against_the_force_the_impedance_would_meet() {
+    // PIAF: aperiodic force 0 while the arm moves aperiodically by x_a = 0.02 sin(0.4π t); the
+    // virtual impedance would resist with Kv x_a + Dv v_a + Jv a_a; the arm meets 2 % of Kv x_a.
+    let (jv, dv, kv) = (0.5, 10.0, 1000.0);
+    let s = Spec {
+        control: ControlType::Piaf,
+        imp: (jv, dv, kv),
+        events: vec![],
+        bounds: vec![],
+        end: 12.0,
+    };
+    // Two whole periods in the 10 s window, so that the RMS is the amplitude over √2.
+    let wa = 0.4 * W;
+    let o = grade(&s, f64::INFINITY, |t| {
+        let xa = 0.02 * (wa * t).sin();
+        let va = 0.02 * wa * (wa * t).cos();
+        let c = Commands {
+            theta_p: 0.5,
+            ..Commands::default()
+        };
+        let x = Signals {
+            theta_p: 0.5,
+            theta_a: xa,
+            v_a: va,
+            f_a: 0.02 * kv * xa,
+            ..Signals::default()
+        };
+        (c, x, x)
+    });
+    let a = find(&o, Part::Aperiodic, "steady");
+    assert!(a.reference.contains("Hv theta"), "{}", a.reference);
+    // |Kv - Jv w² + j Dv w| / Kv = 1.0001: the reference is the stiffness's force within 0.1 %.
+    let expected = 0.02 * kv * 0.02 / 2f64.sqrt();
+    let h = ((kv - jv * wa * wa).powi(2) + (dv * wa).powi(2)).sqrt();
+    let reference = 0.02 * h / 2f64.sqrt();
+    assert!(
+        (a.truth.reference_rms - reference).abs() < 2e-3 * reference,
+        "{} vs {reference}",
+        a.truth.reference_rms
+    );
+    let r = a.truth.relative_rms_error.unwrap();
+    assert!((r - expected / reference).abs() < 1e-3, "{r}");
+    assert_eq!(a.verdict, Verdict::Pass);
+}
+
+#[test]
+fn a_window_cut_short_by_a_stop_has_no_verdict_and_nothing_after_the_stop_counts() {
+    let s = Spec {
+        control: ControlType::Position,
+        imp: (0.0, 0.0, 0.0),
+        events: vec![[6.0, 8.0]],
+        bounds: vec![],
+        end: 10.0,
+    };
+    // A large error after the stop at 6.7 s must not count.
+    let o = grade(&s, 6.7, |t| {
+        let m = 0.1 * (W * t).sin();
+        let err = if t >= 6.7 { 0.5 } else { 0.01 * m };
+        let c = Commands {
+            theta_p: 0.5 + m,
+            ..Commands::default()
+        };
+        let x = Signals {
+            theta: 0.5 + m - err,
+            ..Signals::default()
+        };
+        (c, x, x)
+    });
+    assert!(o.iter().all(|o| o.part == Part::Whole));
+    let steady = find(&o, Part::Whole, "steady");
+    assert!((steady.truth.relative_rms_error.unwrap() - 0.01).abs() < 1e-3);
+    assert_eq!(steady.verdict, Verdict::Pass);
+    let event = find(&o, Part::Whole, "event");
+    assert!(event.graded_s < MIN_WINDOW_S, "{}", event.graded_s);
+    assert_eq!(event.verdict, Verdict::Ungraded);
+}

@@ -4,6 +4,7 @@
 
 use nalgebra::{Point3, Unit, Vector3};
 use patwin::contact::{Wall, WallParams, wall::Hinge};
+use patwin::twin::BodyWrenches;
 use rapier3d_f64::prelude::*;
 
 const TS: f64 = 1e-4;
@@ -57,8 +58,11 @@ fn released_plate_follows_the_second_order_response(axis: Vector3<f64>, kind: Hi
         rest - rest * (-zeta * wn * t).exp() * ((wd * t).cos() + zeta * wn / wd * (wd * t).sin())
     };
     let mut worst = 0.0f64;
+    // The wall adds its hinge torque to a wrench accumulator, which sets it on the plate.
+    let mut wrenches = BodyWrenches::new();
     for n in 1..=5000 {
-        wall.before_step(&mut world);
+        wall.before_step(&world, &mut wrenches);
+        wrenches.apply(&mut world.bodies);
         world.step();
         let t = n as f64 * TS;
         worst = worst.max((wall.angle(&world) - exact(t)).abs());

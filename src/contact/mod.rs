@@ -18,6 +18,38 @@ pub use wall::{Wall, WallParams};
 use crate::robot::description::RobotDescription;
 use crate::twin::{Twin, convert};
 
+/// A problem building the environment (the wall or the operator) from its parameters.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ContactError {
+    /// The scenario field `field` (e.g. `wall.stiffness_n_per_m`) is invalid.
+    #[error("{field}: {reason}")]
+    Invalid { field: String, reason: String },
+}
+
+impl ContactError {
+    /// An invalid `field` for `reason`.
+    pub fn invalid(field: impl Into<String>, reason: impl Into<String>) -> Self {
+        Self::Invalid {
+            field: field.into(),
+            reason: reason.into(),
+        }
+    }
+
+    /// The scenario field at fault.
+    pub fn field(&self) -> &str {
+        match self {
+            Self::Invalid { field, .. } => field,
+        }
+    }
+
+    /// What is wrong with it.
+    pub fn reason(&self) -> &str {
+        match self {
+            Self::Invalid { reason, .. } => reason,
+        }
+    }
+}
+
 /// Radius of the probe ball at `tool0` that touches the wall (m).
 pub const PROBE_RADIUS: f64 = 0.01;
 
@@ -74,7 +106,7 @@ impl Environment {
         wall: Option<WallParams>,
         operator: Option<OperatorParams>,
         safety: SafetyParams,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, ContactError> {
         let tool = desc.tool();
         let tool_body = twin.handles().bodies[tool.link];
         // Tool pose in world at the initial posture.
@@ -114,7 +146,10 @@ impl Environment {
                     .iter()
                     .position(|jd| jd.name == params.joint)
                     .ok_or_else(|| {
-                        format!("wall.joint: '{}' is not a joint of the arm", params.joint)
+                        ContactError::invalid(
+                            "wall.joint",
+                            format!("'{}' is not a joint of the arm", params.joint),
+                        )
                     })?;
                 let joint = &desc.joints[j];
                 let frame = twin.link_pose(j) * joint.origin;
@@ -158,16 +193,18 @@ impl Environment {
         })
     }
 
-    /// Drives the operator's hand for the coming step (call before the twin steps);
-    /// `tool_shift` is the commanded tool path's displacement from its start (m).
+    /// Adds the wall's hinge spring and the operator's hand spring to the twin's wrenches for
+    /// the coming step (call before the twin steps); `tool_shift` is the commanded tool path's
+    /// displacement from its start (m).
     pub fn before_step(&mut self, twin: &mut Twin, tool_shift: nalgebra::Vector3<f64>) {
         let t = twin.time();
         let dt = twin.params().ts;
+        let (world, wrenches) = twin.world_and_wrenches();
         if let Some(w) = &self.wall {
-            w.before_step(twin.world_mut());
+            w.before_step(world, wrenches);
         }
         if let Some(op) = &mut self.operator {
-            op.before_step(twin.world_mut(), t, dt, tool_shift);
+            op.before_step(world, wrenches, t, dt, tool_shift);
         }
     }
 
@@ -200,7 +237,7 @@ impl Environment {
                 self.trip = Some(trip.clone());
                 twin.protective_stop();
                 if let Some(op) = &mut self.operator {
-                    op.release(twin.world_mut());
+                    op.release();
                 }
                 return Some(trip);
             }

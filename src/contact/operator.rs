@@ -16,8 +16,8 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use rapier3d_f64::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::contact::{force, groups};
-use crate::twin::convert;
+use crate::contact::{ContactError, force, groups};
+use crate::twin::{BodyWrenches, convert};
 
 /// Half thickness of the palm pad along the push direction (m): the hand's centre stops this
 /// far from the surface it touches.
@@ -65,11 +65,14 @@ pub enum OperatorMode {
 
 impl OperatorParams {
     /// The mode, or an error unless exactly one of `touch` and `grasp` is given.
-    pub fn mode(&self) -> Result<OperatorMode, String> {
+    pub fn mode(&self) -> Result<OperatorMode, ContactError> {
         match (&self.touch, &self.grasp) {
             (Some(t), None) => Ok(OperatorMode::Touch(t.clone())),
             (None, Some(g)) => Ok(OperatorMode::Grasp(g.clone())),
-            _ => Err("operator: give exactly one of `touch` and `grasp`".into()),
+            _ => Err(ContactError::invalid(
+                "operator",
+                "give exactly one of `touch` and `grasp`",
+            )),
         }
     }
 }
@@ -159,12 +162,18 @@ impl Operator {
         tool: Point3<f64>,
         grasped: RigidBodyHandle,
         arm_colliders: Vec<ColliderHandle>,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, ContactError> {
         if !(params.stiffness_n_per_m > 0.0) {
-            return Err("operator.stiffness_n_per_m: must be > 0".into());
+            return Err(ContactError::invalid(
+                "operator.stiffness_n_per_m",
+                "must be > 0",
+            ));
         }
         if !(params.damping_n_s_per_m >= 0.0) {
-            return Err("operator.damping_n_s_per_m: must be >= 0".into());
+            return Err(ContactError::invalid(
+                "operator.damping_n_s_per_m",
+                "must be >= 0",
+            ));
         }
         let contact_point = tool + Vector3::from(params.offset_m);
         let mode = params.mode()?;
@@ -192,20 +201,26 @@ impl Operator {
             }) => {
                 let d = Vector3::from(*direction);
                 if !(d.norm() > 1e-9) {
-                    return Err("operator.direction: must not be zero".into());
+                    return Err(ContactError::invalid(
+                        "operator.direction",
+                        "must not be zero",
+                    ));
                 }
                 if !(*speed_m_per_s > 0.0) {
-                    return Err("operator.speed_m_per_s: must be > 0".into());
+                    return Err(ContactError::invalid(
+                        "operator.speed_m_per_s",
+                        "must be > 0",
+                    ));
                 }
                 if !(*depth_m >= 0.0
                     && *hold_s >= 0.0
                     && *standoff_m >= 0.0
                     && *touch_time_s >= 0.0)
                 {
-                    return Err(
-                        "operator: depth_m, hold_s, standoff_m and touch_time_s must be >= 0"
-                            .into(),
-                    );
+                    return Err(ContactError::invalid(
+                        "operator",
+                        "depth_m, hold_s, standoff_m and touch_time_s must be >= 0",
+                    ));
                 }
                 let start = op.hand_position(0.0);
                 let body = world.insert_body(
@@ -250,10 +265,16 @@ impl Operator {
                 start_s,
             }) => {
                 if path.is_empty() {
-                    return Err("operator.path: a grasp needs at least one component".into());
+                    return Err(ContactError::invalid(
+                        "operator.path",
+                        "a grasp needs at least one component",
+                    ));
                 }
                 if !(*ramp_s > 0.0 && *start_s >= 0.0) {
-                    return Err("operator: ramp_s must be > 0 and start_s >= 0".into());
+                    return Err(ContactError::invalid(
+                        "operator",
+                        "ramp_s must be > 0 and start_s >= 0",
+                    ));
                 }
                 let pose = convert::to_na_pose(world.bodies[grasped].position());
                 op.grasp = Some((grasped, pose.inverse_transform_point(&contact_point)));
@@ -321,12 +342,14 @@ impl Operator {
         }
     }
 
-    /// Applies the hand spring for the step that ends at `t + dt` (call before the physics step).
-    /// `tool_shift` is the commanded tool path's displacement from its start at `t + dt` (m),
-    /// which a touch that follows the tool path adds to the hand's path.
+    /// Adds the hand spring (N) for the step that ends at `t + dt` to `wrenches` (call before
+    /// the physics step): on the palm pad for a touch, at the grasped point of the arm link for a
+    /// grasp. `tool_shift` is the commanded tool path's displacement from its start at `t + dt`
+    /// (m), which a touch that follows the tool path adds to the hand's path.
     pub fn before_step(
         &mut self,
-        world: &mut PhysicsWorld,
+        world: &PhysicsWorld,
+        wrenches: &mut BodyWrenches,
         t: f64,
         dt: f64,
         tool_shift: Vector3<f64>,
@@ -351,22 +374,20 @@ impl Operator {
         let target_vel = (target - (self.hand_position(t) + last_shift)) / dt;
         self.hand = target;
         if let Some((body, _)) = self.palm {
-            let rb = &mut world.bodies[body];
+            let rb = &world.bodies[body];
             let p = convert::to_na_vector(rb.translation());
             let v = convert::to_na_vector(rb.linvel());
             let f = (target.coords - p) * k + (target_vel - v) * c;
-            rb.reset_forces(false);
-            rb.add_force(convert::vector(&f), false);
+            wrenches.add_force(body, &f);
         }
         if let Some((body, local)) = self.grasp {
-            let rb = &mut world.bodies[body];
+            let rb = &world.bodies[body];
             let pose = convert::to_na_pose(rb.position());
             let p = pose * local;
             let v = convert::to_na_vector(rb.velocity_at_point(convert::vector(&p.coords)));
             let f = (target - p) * k + (target_vel - v) * c;
             self.force_n = f.norm();
-            rb.reset_forces(false);
-            rb.add_force_at_point(convert::vector(&f), convert::vector(&p.coords), false);
+            wrenches.add_force_at_point(&world.bodies, body, &f, &p);
         }
     }
 
@@ -384,11 +405,10 @@ impl Operator {
         self.force_n
     }
 
-    /// Lets go: no more force on the arm (a protective stop ends a grasp).
-    pub fn release(&mut self, world: &mut PhysicsWorld) {
-        if let Some((body, _)) = self.grasp.take() {
-            world.bodies[body].reset_forces(false);
-        }
+    /// Lets go: no more force on the arm from the next step on (a protective stop ends a
+    /// grasp; the twin clears the wrenches of each step itself).
+    pub fn release(&mut self) {
+        self.grasp = None;
         self.force_n = 0.0;
     }
 

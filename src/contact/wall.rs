@@ -12,8 +12,8 @@ use nalgebra::{Isometry3, Point3, Unit, Vector3};
 use rapier3d_f64::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::contact::groups;
-use crate::twin::convert;
+use crate::contact::{ContactError, groups};
+use crate::twin::{BodyWrenches, convert};
 
 /// Scenario parameters of the wall.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -101,26 +101,29 @@ impl Wall {
         axis: Unit<Vector3<f64>>,
         probe_center: Point3<f64>,
         probe_radius: f64,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, ContactError> {
         let p = &params;
         if !(p.stiffness_n_per_m > 0.0) {
-            return Err("wall.stiffness_n_per_m: must be > 0".into());
+            return Err(ContactError::invalid("wall.stiffness_n_per_m", "must be > 0"));
         }
         if !(p.damping_n_s_per_m >= 0.0) {
-            return Err("wall.damping_n_s_per_m: must be >= 0".into());
+            return Err(ContactError::invalid("wall.damping_n_s_per_m", "must be >= 0"));
         }
         if !(p.preload_n >= 0.0) {
-            return Err("wall.preload_n: must be >= 0".into());
+            return Err(ContactError::invalid("wall.preload_n", "must be >= 0"));
         }
         if !(p.plate_mass_kg > 0.0) {
-            return Err("wall.plate_mass_kg: must be > 0".into());
+            return Err(ContactError::invalid("wall.plate_mass_kg", "must be > 0"));
         }
         let rel = probe_center - axis_point;
         let radial = rel - axis.into_inner() * rel.dot(&axis);
         let radius = radial.norm();
         if radius < 0.02 {
-            return Err(format!(
-                "wall: the tool is {radius:.3} m from the hinge axis; it needs a lever of at least 0.02 m"
+            return Err(ContactError::invalid(
+                "wall",
+                format!(
+                    "the tool is {radius:.3} m from the hinge axis; it needs a lever of at least 0.02 m"
+                ),
             ));
         }
         // Direction of positive motion of the probe about the axis.
@@ -181,15 +184,15 @@ impl Wall {
                     .build();
                 let handle = world
                     .insert_multibody_joint(anchor, body, joint)
-                    .ok_or("wall: cannot hinge the plate")?;
+                    .ok_or_else(|| ContactError::invalid("wall", "cannot hinge the plate"))?;
                 let (mb, link_id) = world
                     .multibody_joints
                     .get_mut(handle)
-                    .ok_or("wall: hinge missing")?;
-                let dof = mb.link(link_id).ok_or("wall: link missing")?.assembly_id();
+                    .ok_or_else(|| ContactError::invalid("wall", "hinge missing"))?;
+                let dof = mb.link(link_id).ok_or_else(|| ContactError::invalid("wall", "link missing"))?.assembly_id();
                 mb.damping_mut()[dof] = damping;
                 mb.link_mut(link_id)
-                    .ok_or("wall: link missing")?
+                    .ok_or_else(|| ContactError::invalid("wall", "link missing"))?
                     .joint
                     .set_spring(3, stiffness, rest);
                 mb.forward_kinematics(&world.bodies, true);
@@ -221,19 +224,18 @@ impl Wall {
         })
     }
 
-    /// Applies the hinge spring and damper for the coming step (a locked-axes hinge; rapier's
-    /// implicit joint spring does it for a multibody hinge).
-    pub fn before_step(&self, world: &mut PhysicsWorld) {
+    /// Adds the hinge spring and damper torque (N m) on the plate to `wrenches` for the coming
+    /// step (a locked-axes hinge; rapier's implicit joint spring does it for a multibody hinge).
+    pub fn before_step(&self, world: &PhysicsWorld, wrenches: &mut BodyWrenches) {
         if self.hinge != Hinge::LockedAxes {
             return;
         }
         let angle = self.angle(world);
-        let b = &mut world.bodies[self.body];
+        let b = &world.bodies[self.body];
         let axis = self.axis.into_inner();
         let omega = convert::to_na_vector(b.angvel()).dot(&axis);
         let tau = -self.stiffness * (angle - self.rest) - self.damping * omega;
-        b.reset_torques(false);
-        b.add_torque(convert::vector(&(axis * tau)), false);
+        wrenches.add_torque(self.body, &(axis * tau));
     }
 
     /// Angle of the plate about its hinge from where it was built (rad, positive in the

@@ -265,9 +265,8 @@ impl Setup {
             s.operator.clone(),
             s.safety,
         )
-        .map_err(|e| {
-            let (field, reason) = e.split_once(": ").unwrap_or(("environment", e.as_str()));
-            err(field, reason.to_string())
+        .map_err(|e| match e {
+            crate::contact::ContactError::Invalid { field, reason } => err(&field, reason),
         })?;
         let preload: Vec<f64> = controlled
             .iter()

@@ -136,6 +136,11 @@ pub fn build_arm(
                 .restitution(0.0);
             link_colliders.push(world.insert_collider(c, Some(handle)));
         }
+        // Rapier sums a body's mass properties (here the URDF inertial) only at the next step;
+        // until then its centre of mass is the body origin, and a force at a point added before
+        // the first step would get the wrong moment (`BodyWrenches::add_force_at_point`). The
+        // step sums them again, to the same values.
+        world.bodies[handle].recompute_mass_properties_from_colliders(&world.colliders);
         bodies.push(handle);
         colliders.push(link_colliders);
     }

@@ -6,8 +6,11 @@
 //! parameters ([`TwinParams`]) are kept apart from the controller's nominal ones.
 //!
 //! Torques: rapier has no generalized-force API, so a joint torque τ is applied as `+τ·axis` on
-//! the child link and `-τ·axis` on the parent, every step (user torques persist in rapier, so
-//! they are reset first). Friction is rapier's implicit per-DoF damping (viscous) and dry
+//! the child link and `-τ·axis` on the parent, every step. The twin owns the forces on every
+//! rapier body ([`BodyWrenches`]): the motors and the environment (the operator's grasp, the
+//! palm pad, the wall's hinge) add their wrenches through [`Twin::add_force_at_point`],
+//! [`Twin::add_force`] and [`Twin::add_torque`], and the twin sets them on the bodies once per
+//! step, just before the physics step, and clears them. Friction is rapier's implicit per-DoF damping (viscous) and dry
 //! friction (Coulomb), rotor inertia its per-DoF armature.
 //!
 //! Accuracy of one solver iteration (rapier's iterations are solver substeps: one integrates at
@@ -21,15 +24,17 @@
 pub mod build;
 pub mod convert;
 pub mod encoder;
+pub mod forces;
 pub mod motor;
 pub mod params;
 pub mod wrench;
 
-use nalgebra::Isometry3;
+use nalgebra::{Isometry3, Point3, Vector3};
 use rapier3d_f64::prelude::*;
 
 pub use build::ArmHandles;
 pub use encoder::Encoder;
+pub use forces::BodyWrenches;
 pub use motor::Motor;
 pub use params::{DEFAULT_TS, JointParams, TwinParams};
 
@@ -69,6 +74,8 @@ pub struct Twin {
     /// Joint limits (rad) and whether rapier's limit constraint is on (see `update_limits`).
     limits: Vec<[f64; 2]>,
     limit_on: Vec<bool>,
+    /// Wrenches on rapier bodies for the coming step; slots `0..dof` are the links `1..=dof`.
+    wrenches: BodyWrenches,
     time: f64,
     steps: u64,
     stopped: bool,
@@ -140,6 +147,12 @@ impl Twin {
         // test every body for fast motion twice per step.
         ip.max_ccd_substeps = 0;
         let arm = build::build_arm(&mut world, desc, &params, q0);
+        // The links' slots first, in link order: slot `i` is link `i + 1`.
+        let mut wrenches = BodyWrenches::new();
+        for (i, &h) in arm.bodies[1..].iter().enumerate() {
+            let slot = wrenches.register(h);
+            debug_assert_eq!(slot, i);
+        }
         let encoders = params
             .joints
             .iter()
@@ -159,6 +172,7 @@ impl Twin {
             measured: vec![0.0; n],
             limits: desc.joints.iter().map(|j| [j.lower, j.upper]).collect(),
             limit_on: vec![true; n],
+            wrenches,
             time: 0.0,
             steps: 0,
             stopped: false,
@@ -199,9 +213,11 @@ impl Twin {
         }
     }
 
-    /// Advances the physics by one period with the currents last set.
+    /// Advances the physics by one period with the currents last set and the wrenches added
+    /// since the last step (which it then clears).
     pub fn step(&mut self) {
-        self.apply_torques();
+        self.add_motor_torques();
+        self.wrenches.apply(&mut self.world.bodies);
         self.world.step();
         self.time = (self.steps + 1) as f64 * self.params.ts;
         self.steps += 1;
@@ -234,11 +250,10 @@ impl Twin {
         }
     }
 
-    fn apply_torques(&mut self) {
-        let bodies = &mut self.world.bodies;
-        for &h in &self.arm.bodies[1..] {
-            bodies[h].reset_torques(false);
-        }
+    /// Adds the motor torques to the links' wrenches: `+τ·axis` on the child, `-τ·axis` on the
+    /// parent (none on the fixed base).
+    fn add_motor_torques(&mut self) {
+        let bodies = &self.world.bodies;
         let mb = self
             .world
             .multibody_joints
@@ -250,16 +265,49 @@ impl Twin {
             }
             let link = mb.link(i + 1).expect("one link per joint");
             let parent = self.arm.bodies[i];
-            let child = self.arm.bodies[i + 1];
             // The world axis of the joint: the parent's rotation times frame1's x axis
             // (`GenericJoint::local_axis1` would add the anchor).
             let axis = bodies[parent].position().rotation
                 * (link.joint().data.local_frame1.rotation * Vector::X);
-            bodies[child].add_torque(axis * tau, false);
+            // Slot i is link i + 1 (the child), slot i - 1 the parent link.
+            self.wrenches.add_torque_at(i, axis * tau);
             if i > 0 {
-                bodies[parent].add_torque(-axis * tau, false);
+                self.wrenches.add_torque_at(i - 1, -axis * tau);
             }
         }
+    }
+
+    /// Adds the force `force` (N, world) at the world point `point` (m) on `body` for the
+    /// coming step: the force at the body's centre of mass and its moment about it.
+    pub fn add_force_at_point(
+        &mut self,
+        body: RigidBodyHandle,
+        force: Vector3<f64>,
+        point: Point3<f64>,
+    ) {
+        self.wrenches
+            .add_force_at_point(&self.world.bodies, body, &force, &point);
+    }
+
+    /// Adds the force `force` (N, world) at `body`'s centre of mass for the coming step.
+    pub fn add_force(&mut self, body: RigidBodyHandle, force: Vector3<f64>) {
+        self.wrenches.add_force(body, &force);
+    }
+
+    /// Adds the torque `torque` (N m, world) on `body` for the coming step.
+    pub fn add_torque(&mut self, body: RigidBodyHandle, torque: Vector3<f64>) {
+        self.wrenches.add_torque(body, &torque);
+    }
+
+    /// The physics world (to read the bodies) and the wrenches of the coming step (to add to),
+    /// together.
+    pub fn world_and_wrenches(&mut self) -> (&PhysicsWorld, &mut BodyWrenches) {
+        (&self.world, &mut self.wrenches)
+    }
+
+    /// The wrenches queued for the coming step.
+    pub fn wrenches(&self) -> &BodyWrenches {
+        &self.wrenches
     }
 
     fn read_state(&mut self) {
@@ -316,7 +364,9 @@ impl Twin {
         &self.world
     }
 
-    /// The physics world, mutably.
+    /// The physics world, mutably, for the environment to add its bodies. Not for forces: the
+    /// twin owns the forces on the bodies (add wrenches with [`Twin::add_force_at_point`],
+    /// [`Twin::add_force`], [`Twin::add_torque`] or [`Twin::world_and_wrenches`]).
     pub fn world_mut(&mut self) -> &mut PhysicsWorld {
         &mut self.world
     }

@@ -43,6 +43,13 @@ impl BodyWrenches {
         Self::default()
     }
 
+    /// No wrench on any body, with room for `bodies` bodies before the first allocation.
+    pub fn with_capacity(bodies: usize) -> Self {
+        Self {
+            slots: Vec::with_capacity(bodies),
+        }
+    }
+
     /// Index of `body`'s slot, made on first use.
     fn slot(&mut self, body: RigidBodyHandle) -> usize {
         match self.slots.iter().position(|s| s.body == body) {

@@ -147,8 +147,10 @@ impl Twin {
         // test every body for fast motion twice per step.
         ip.max_ccd_substeps = 0;
         let arm = build::build_arm(&mut world, desc, &params, q0);
-        // The links' slots first, in link order: slot `i` is link `i + 1`.
-        let mut wrenches = BodyWrenches::new();
+        // The links' slots first, in link order: slot `i` is link `i + 1`. Room for the few
+        // bodies of the environment (palm pad, wall plate), whose slots come on their first
+        // wrench: the step never allocates.
+        let mut wrenches = BodyWrenches::with_capacity(arm.bodies.len() + 8);
         for (i, &h) in arm.bodies[1..].iter().enumerate() {
             let slot = wrenches.register(h);
             debug_assert_eq!(slot, i);

@@ -148,6 +148,9 @@ pub struct Operator {
     arm_colliders: Vec<ColliderHandle>,
     hand: Point3<f64>,
     force_n: f64,
+    /// The grasp's force (N, world) on its body at its world point (m), as applied during the
+    /// last step: the truth the graders map through Jᵀ.
+    grasp_wrench: Option<(RigidBodyHandle, Point3<f64>, Vector3<f64>)>,
     last_shift: Vector3<f64>,
     /// Pose of the touch pad in the hand's frame.
     pad: Option<nalgebra::Isometry3<f64>>,
@@ -186,6 +189,7 @@ impl Operator {
             arm_colliders,
             hand: contact_point,
             force_n: 0.0,
+            grasp_wrench: None,
             last_shift: Vector3::zeros(),
             pad: None,
         };
@@ -387,6 +391,7 @@ impl Operator {
             let v = convert::to_na_vector(rb.velocity_at_point(convert::vector(&p.coords)));
             let f = (target - p) * k + (target_vel - v) * c;
             self.force_n = f.norm();
+            self.grasp_wrench = Some((body, p, f));
             wrenches.add_force_at_point(&world.bodies, body, &f, &p);
         }
     }
@@ -409,7 +414,13 @@ impl Operator {
     /// grasp; the twin clears the wrenches of each step itself).
     pub fn release(&mut self) {
         self.grasp = None;
+        self.grasp_wrench = None;
         self.force_n = 0.0;
+    }
+
+    /// The grasp's force of the last step: (arm body, world point (m), force (N, world)).
+    pub fn grasp_wrench(&self) -> Option<(RigidBodyHandle, Point3<f64>, Vector3<f64>)> {
+        self.grasp_wrench
     }
 
     /// World pose of the hand (frame "operator").

@@ -11,7 +11,8 @@ use crate::twin::{Twin, convert};
 impl Environment {
     /// Adds to `tau` (N m, one entry per joint) the joint torques that the environment applied
     /// to the arm during the last step: every contact on an arm collider (the probe, and the
-    /// link colliders where they are enabled) at its contact point and along its normal.
+    /// link colliders where they are enabled) at its contact point and along its normal, and the
+    /// operator's grasp at the grasped point.
     /// Torques are the environment's action on the arm; the reaction torque of eq. (38) is
     /// their negative.
     pub fn add_external_joint_torques(&self, twin: &Twin, tau: &mut [f64]) {
@@ -76,6 +77,12 @@ impl Environment {
                     add(c);
                 }
             }
+        }
+        // The grasp: the hand spring's force at the grasped point (no contact to read).
+        if let Some((body, p, f)) = self.operator.as_ref().and_then(|o| o.grasp_wrench())
+            && let Some(link) = twin.link_of_body(body)
+        {
+            twin.add_joint_torques_of_force(link, &p, &f, tau);
         }
     }
 }

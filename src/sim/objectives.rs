@@ -189,6 +189,11 @@ pub struct Objective {
     /// Time graded (s): the window without the settling after event edges and without what
     /// came after a protective stop. Below [`MIN_WINDOW_S`] there is no verdict.
     pub graded_s: f64,
+    /// The truth's RMS and largest error (`units`): interfaces.md's keys, kept at the top.
+    pub rms_error: f64,
+    pub max_error: f64,
+    /// The truth's relative RMS error, the verdict's measure.
+    pub relative_rms_error: Option<f64>,
     /// What the relative error divides by.
     pub reference: &'static str,
     /// Graded from the twin's truth: the verdict's source.
@@ -557,6 +562,9 @@ impl Evaluator {
                     from_s: *from,
                     until_s: until.min(self.last_t.max(*from)),
                     graded_s,
+                    rms_error: truth.rms_error,
+                    max_error: truth.max_error,
+                    relative_rms_error: truth.relative_rms_error,
                     reference: reference.describe(tr.kind),
                     task: self.arc_radius.map(|r| {
                         let scale = if force { 1.0 / r } else { 1000.0 * r };

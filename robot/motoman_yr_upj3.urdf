@@ -201,7 +201,7 @@
     <origin xyz="0 0 0.27" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
     <limit lower="-0.7853981634" upper="3.665191429" effort="15.2" velocity="3.490658504"/>
-    <dynamics damping="0.91" friction="1.45"/>
+    <dynamics damping="0.91" friction="0.3"/>
   </joint>
   <joint name="joint_4_r" type="revolute">
     <parent link="link_3_u"/>

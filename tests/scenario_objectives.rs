@@ -29,7 +29,50 @@ fn graded(name: &str) -> Summary {
 /// The bounds other than the 5 % threshold, with their derivations: (experiment, objective
 /// name prefix, bound).
 fn derived_bounds() -> Vec<(&'static str, &'static str, f64)> {
-    Vec::new()
+    vec![("pvaf", "joint_1_s aperiodic force", pvaf_aperiodic_force_bound())]
+}
+
+/// Rounds a derived bound up to three decimals after a 5 % allowance for what the quasi-static
+/// derivations leave out (the loops' own transients within a period).
+fn declared(derived: f64) -> f64 {
+    (1.05 * derived * 1000.0).ceil() / 1000.0
+}
+
+/// PVAF, aperiodic force over the steady window: the first-order PASF's interference through
+/// the stiff periodic position loop.
+///
+/// The loops (Kf·Kj = 1540 s⁻² and Ki = 6400 s⁻²) are much faster than Π = 2 s, so every period
+/// k of the lifted PASF (`p_k = λ(θ_k + θ_{k-1}) + (1 - 2λ)p_{k-1}`, λ = ρΠ/(2 + ρΠ)) is an
+/// equilibrium of the two laws, `Ki(0 - p_k) + Kf(c_k - Kj(θ_k - p_k)) = 0`, with the wall's
+/// joint stiffness Kj = K r². In the event period (c_1 = c, the -100 N relief) the periodic
+/// loop holds back `e1/c = λKi / (Kf Kj (1 - λ) + λKi)` of it; in the period after it (c = 0)
+/// the ghost has doubled: with `a = (Kf Kj - Ki)/(Kf Kj)`, `θ2 = aλ(2 - 2λ)θ1/(1 - aλ)`,
+/// `p2 = λθ2 + λ(2 - 2λ)θ1`, `e2 = -Kj(θ2 - p2)`. The run ends inside that period, the event's
+/// interior and the graded part after it last 1.5 s each and the rest of the window carries
+/// nothing, so the relative RMS error over the window is `sqrt(e1² + e2²)/|c|`. At K = 2.3 kN/m
+/// (r = 0.366 m): e1/c = 0.040 (measured 0.0396 in the event window), steady 0.0864 (measured
+/// 0.0863). 5 % would need K >= 4.2 kN/m, whose stroke asks joint 1 for 194 N m: beyond its
+/// 136 N m. An error in the derivation's inputs (ρ, Π, Ki, Kf, K) moves this bound.
+fn pvaf_aperiodic_force_bound() -> f64 {
+    let s = load("pvaf");
+    let setup = patwin::scenario::Setup::build(s.clone(), &scenario_path("pvaf"), None).unwrap();
+    let r = setup.environment.wall().expect("pvaf has a wall").radius;
+    let p = &s.control.pasf;
+    let g = &s.control.gains;
+    let (ki, kf) = (g.ki[0], g.kf[0]);
+    let wall = s.wall.as_ref().unwrap();
+    let kj = wall.stiffness_n_per_m * r * r;
+    let lambda = p.rho * p.period / (2.0 + p.rho * p.period);
+    let c = 1.0;
+    let d = kf * kj * (1.0 - lambda) + lambda * ki;
+    let (th1, e1) = (kf * c / d, lambda * ki / d);
+    let a = (kf * kj - ki) / (kf * kj);
+    let th2 = a * lambda * (2.0 - 2.0 * lambda) * th1 / (1.0 - a * lambda);
+    let p2 = lambda * th2 + lambda * (2.0 - 2.0 * lambda) * th1;
+    let e2 = -kj * (th2 - p2);
+    let bound = (e1 * e1 + e2 * e2).sqrt() / c;
+    assert!((bound - 0.0864).abs() < 5e-4, "derived {bound}");
+    declared(bound)
 }
 
 /// Smallest RMS reference (the commanded or prescribed motion or force of a part) that counts

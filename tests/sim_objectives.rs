@@ -3,7 +3,7 @@
 //! threshold and the bounds, short windows, and truth and estimate graded apart.
 
 use patwin::control::{Commands, ControlType};
-use patwin::sim::objectives::{EvaluatorSpec, ImpedanceGains, MIN_WINDOW_S};
+use patwin::sim::objectives::{Bound, EvaluatorSpec, ImpedanceGains, MIN_WINDOW_S};
 use patwin::sim::{Evaluator, Kind, Objective, Part, Signals, Verdict};
 
 const TS: f64 = 1e-3;
@@ -13,7 +13,7 @@ struct Spec {
     control: ControlType,
     imp: ImpedanceGains,
     events: Vec<[f64; 2]>,
-    bounds: Vec<(String, f64, String)>,
+    bounds: Vec<Bound>,
     end: f64,
 }
 
@@ -105,7 +105,12 @@ fn a_bound_replaces_the_threshold_for_its_objectives_only() {
         control: ControlType::Pvaf,
         imp: (0.0, 0.0, 0.0),
         events: vec![],
-        bounds: vec![("j periodic".into(), 0.08, "derived".into())],
+        bounds: vec![Bound {
+            objective: "j periodic".into(),
+            window: Some("steady".into()),
+            relative: 0.08,
+            why: "derived".into(),
+        }],
         end: 10.0,
     };
     let o = grade(&s, f64::INFINITY, |t| {

@@ -312,6 +312,15 @@ impl Setup {
                     ),
                 ));
             }
+            if let Some(w) = &b.window
+                && w != "steady"
+                && w != "event"
+            {
+                return Err(err(
+                    &format!("verdict.bounds[{k}].window"),
+                    format!("'{w}' must be \"steady\" or \"event\""),
+                ));
+            }
             if b.why.trim().is_empty() {
                 return Err(err(
                     &format!("verdict.bounds[{k}].why"),

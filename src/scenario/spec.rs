@@ -82,6 +82,9 @@ fn default_threshold() -> f64 {
 #[serde(deny_unknown_fields)]
 pub struct BoundSpec {
     pub objective: String,
+    /// "steady" or "event": the window the bound is for; absent: both.
+    #[serde(default)]
+    pub window: Option<String>,
     /// Relative RMS error (0-1].
     pub relative: f64,
     /// Why physics allows no less (shown in the summary).

@@ -95,11 +95,16 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
         .collect();
     let theta0: Vec<f64> = setup.controlled.iter().map(|&j| setup.q0[j]).collect();
     let preload = setup.commands.preload().to_vec();
-    let bounds: Vec<(String, f64, String)> = s
+    let bounds: Vec<objectives::Bound> = s
         .verdict
         .bounds
         .iter()
-        .map(|b| (b.objective.clone(), b.relative, b.why.clone()))
+        .map(|b| objectives::Bound {
+            objective: b.objective.clone(),
+            window: b.window.clone(),
+            relative: b.relative,
+            why: b.why.clone(),
+        })
         .collect();
     let mut evaluator = Evaluator::new(&EvaluatorSpec {
         control: s.control.control_type,

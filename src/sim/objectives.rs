@@ -324,6 +324,18 @@ struct Tracker {
     sources: [Source; 2],
 }
 
+/// A bound other than the threshold, with its derivation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bound {
+    /// Applies to the objectives whose names start with this.
+    pub objective: String,
+    /// "steady" or "event"; `None`: both.
+    pub window: Option<String>,
+    /// Relative RMS error.
+    pub relative: f64,
+    pub why: String,
+}
+
 /// Gains an impedance objective needs: (Jv, Dv, Kv).
 pub type ImpedanceGains = (f64, f64, f64);
 
@@ -347,8 +359,8 @@ pub struct EvaluatorSpec<'a> {
     pub arc_radius: Option<f64>,
     /// Relative RMS error an objective must stay within ...
     pub threshold: f64,
-    /// ... unless its name starts with one of these: (name prefix, bound, why).
-    pub bounds: &'a [(String, f64, String)],
+    /// ... unless one of these bounds is for it.
+    pub bounds: &'a [Bound],
 }
 
 /// Accumulates the objectives tick by tick (no allocation per tick).
@@ -361,7 +373,7 @@ pub struct Evaluator {
     events: Vec<[f64; 2]>,
     ts: f64,
     threshold: f64,
-    bounds: Vec<(String, f64, String)>,
+    bounds: Vec<Bound>,
     steady_from: f64,
     last_t: f64,
     /// Which windows take the current tick (scratch, one per window).
@@ -543,8 +555,11 @@ impl Evaluator {
                 let (threshold, why) = self
                     .bounds
                     .iter()
-                    .find(|(prefix, _, _)| name.starts_with(prefix.as_str()))
-                    .map(|(_, b, why)| (*b, Some(why.clone())))
+                    .find(|b| {
+                        name.starts_with(b.objective.as_str())
+                            && b.window.as_deref().is_none_or(|w| w == *window)
+                    })
+                    .map(|b| (b.relative, Some(b.why.clone())))
                     .unwrap_or((self.threshold, None));
                 let graded_s = tr.sources[0].windows[w].n as f64 * self.ts;
                 let verdict = match (reference, truth.relative_rms_error) {

@@ -464,6 +464,14 @@ fn push_on_limit(
     }
     let mut params = TwinParams::from_description(desc);
     params.solver_iterations = iterations;
+    // The other joints are braked (dry friction at their peak torque, as in a protective stop),
+    // so that the limit meets joint `joint` alone and not also whatever the unpowered arm
+    // does under gravity.
+    for (i, p) in params.joints.iter_mut().enumerate() {
+        if i != joint {
+            p.coulomb_friction = p.motor.torque(p.motor.current_limit);
+        }
+    }
     let mut twin = Twin::new(desc, params, &q0).unwrap();
     let mut cmd = vec![0.0; 6];
     cmd[joint] = sign * 10.0 * desc.joints[joint].motor.current_limit;
@@ -673,9 +681,9 @@ fn trajectory_gap(a: &[(Vec<f64>, Vec<f64>)], b: &[(Vec<f64>, Vec<f64>)]) -> (f6
 /// Measured (posture (b), 0.1 s, holding gravity):
 /// - frictionless torque step of 5 % of the peak torques (the wrist reaches 14 rad/s, 0.7 rad):
 ///   1 vs 4 iterations differ by at most 5.3e-4 rad and 9.3e-4 rad/s (4 vs 16: 1.3e-4 rad);
-/// - with friction, 20 % of the peak torques (1.7 rad/s, 0.13 rad): 6.1e-5 rad, 3.2e-3 rad/s;
-/// - joint 2 driven into its upper limit at 14 rad/s: 1.06e-3 rad past it with one iteration,
-///   4.4e-6 rad with four; both rest on the limit within 1e-7 rad.
+/// - with friction, 20 % of the peak torques (0.24 rad): 6.1e-5 rad, 3.2e-3 rad/s;
+/// - joint 2 driven into its upper limit at 14 rad/s, the other joints braked: 1.09e-3 rad past
+///   it with one iteration, 8e-8 rad with four; both rest on the limit within 1e-7 rad.
 #[test]
 fn solver_iterations_one_against_four() {
     let desc = load();

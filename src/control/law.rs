@@ -323,7 +323,7 @@ mod tests {
     fn every_control_type_has_its_own_law() {
         for (i, c) in ControlType::ALL.into_iter().enumerate() {
             assert_eq!(table_index(c), i, "{c}");
-            assert!(std::ptr::eq(law(c), &TABLE[i]), "{c}");
+            assert_eq!(law(c), &TABLE[i], "{c}");
             assert_eq!(law(c).separated, c.is_pa(), "{c}");
             for d in ControlType::ALL.into_iter().skip(i + 1) {
                 assert_ne!(law(c), law(d), "{c} and {d} share a law");

@@ -18,8 +18,9 @@
 //! at posture (b) over 0.1 s: a frictionless torque step of 5 % of the peak torques (0.7 rad,
 //! 14 rad/s at the wrist) differs from four iterations by at most 5.3e-4 rad / 9.3e-4 rad/s;
 //! with friction and 20 % of the peak torques by 6.1e-5 rad / 3.2e-3 rad/s. A joint driven into
-//! its limit at 14 rad/s (joint 2, peak torque) passes it by 1.06e-3 rad with one iteration
-//! (about 0.75 of a step's travel), 4.4e-6 rad with four; both then rest on it within 1e-7 rad.
+//! its limit at 14 rad/s (joint 2, peak torque, the other joints braked) passes it by 1.09e-3 rad
+//! with one iteration (about 0.75 of a step's travel), 8e-8 rad with four; both then rest on it
+//! within 1e-7 rad.
 
 pub mod build;
 pub mod convert;

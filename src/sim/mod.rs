@@ -123,7 +123,7 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
     .ok();
     let mut truth = TruthObserver::new(pasf, ts, m).ok();
     let mut estimates = vec![Signals::default(); m];
-    let mut estimator_grader = EstimatorGrader::new(m, steady_from);
+    let mut estimator_grader = EstimatorGrader::new(m, steady_from, &s.events_s);
     let mut tau_ext = vec![0.0; n];
     let current_limits: Vec<f64> = setup
         .twin

@@ -142,25 +142,33 @@ impl Moments {
     }
 }
 
-/// Accumulates [`EstimatorErrors`] from `from_s` on, while the arm runs.
+/// Accumulates [`EstimatorErrors`] over the steady window: from `from_s` on, while the arm
+/// runs, without the first [`crate::sim::objectives::SETTLE_S`] after each event edge.
 pub struct EstimatorGrader {
     from_s: f64,
+    events: Vec<[f64; 2]>,
     /// Per joint: f, f_p, f_a, θ_p, θ_a, v.
     acc: Vec<[Moments; 6]>,
 }
 
 impl EstimatorGrader {
-    /// Grades `joints` controlled joints from `from_s` (s) on.
-    pub fn new(joints: usize, from_s: f64) -> Self {
+    /// Grades `joints` controlled joints from `from_s` (s) on, around the `events` (s).
+    pub fn new(joints: usize, from_s: f64, events: &[[f64; 2]]) -> Self {
         Self {
             from_s,
+            events: events.to_vec(),
             acc: vec![[Moments::default(); 6]; joints],
         }
     }
 
     /// Adds one tick at `t` (s).
     pub fn push(&mut self, t: f64, truth: &[Signals], estimate: &[Signals], running: bool) {
-        if !running || t < self.from_s {
+        let settle = crate::sim::objectives::SETTLE_S;
+        let settling = self
+            .events
+            .iter()
+            .any(|e| e.iter().any(|&edge| t >= edge && t < edge + settle));
+        if !running || t < self.from_s || settling {
             return;
         }
         for ((acc, x), y) in self.acc.iter_mut().zip(truth).zip(estimate) {

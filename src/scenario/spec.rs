@@ -280,7 +280,7 @@ fn one_usize() -> usize {
 
 impl Scenario {
     /// Moves every aperiodic event (command windows that start after t = 0, `events_s`, the
-    /// operator's touch) `dt` seconds earlier and shortens the run by `dt`: e.g. the paper's
+    /// operator's touch, a grasp whose motion starts with an event) `dt` seconds earlier and shortens the run by `dt`: e.g. the paper's
     /// events at 36-38 s happen at 16-18 s of a 20 s run, still two PASF periods after the
     /// switch at 10 s. Periodic commands, the start-up and the grasp's path stay as they are.
     pub fn shift_events(&mut self, dt: f64) {
@@ -302,12 +302,22 @@ impl Scenario {
                 }
             }
         }
+        let first_event = self
+            .events_s
+            .iter()
+            .map(|e| e[0])
+            .fold(f64::INFINITY, f64::min);
+        if let Some(t) = self.operator.as_mut().and_then(|o| o.touch.as_mut()) {
+            t.touch_time_s -= dt;
+        }
+        if let Some(g) = self.operator.as_mut().and_then(|o| o.grasp.as_mut())
+            && g.start_s >= first_event
+        {
+            g.start_s -= dt;
+        }
         for e in &mut self.events_s {
             e[0] -= dt;
             e[1] -= dt;
-        }
-        if let Some(t) = self.operator.as_mut().and_then(|o| o.touch.as_mut()) {
-            t.touch_time_s -= dt;
         }
         self.duration_s -= dt;
     }

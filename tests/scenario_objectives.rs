@@ -29,7 +29,11 @@ fn graded(name: &str) -> Summary {
 /// The bounds other than the 5 % threshold, with their derivations: (experiment, objective
 /// name prefix, bound).
 fn derived_bounds() -> Vec<(&'static str, &'static str, f64)> {
-    vec![("pvaf", "joint_1_s aperiodic force", pvaf_aperiodic_force_bound())]
+    vec![(
+        "pvaf",
+        "joint_1_s aperiodic force",
+        pvaf_aperiodic_force_bound(),
+    )]
 }
 
 /// Rounds a derived bound up to three decimals after a 5 % allowance for what the quasi-static

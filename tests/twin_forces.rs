@@ -128,7 +128,10 @@ fn a_grasp_off_the_centre_of_mass_gives_the_joints_jt_f() {
     let tool_body = t.handles().bodies[tool.link];
     let com = t.world().bodies[tool_body].center_of_mass();
     let lever = (point - Point3::new(com.x, com.y, com.z)).norm();
-    assert!(lever > 0.05, "the grasp is {lever} m from the centre of mass");
+    assert!(
+        lever > 0.05,
+        "the grasp is {lever} m from the centre of mass"
+    );
     let hand = env.operator().unwrap().hand_position(dt);
     let force = (hand - point) * k;
     assert!((force.norm() - k * amplitude).abs() < 1e-6 * k * amplitude);
@@ -161,7 +164,8 @@ fn motor_torques_and_external_wrenches_add_up() {
     let motor = [30.0, -20.0, 12.0, 1.5, -1.0, 0.4];
     let fresh = twin(&desc);
     let tool_link = desc.tool().link;
-    let point = Point3::from(fresh.link_pose(4).translation.vector) + Vector3::new(0.03, 0.06, -0.02);
+    let point =
+        Point3::from(fresh.link_pose(4).translation.vector) + Vector3::new(0.03, 0.06, -0.02);
     let force = Vector3::new(-8.0, 14.0, 5.0);
     let torque = Vector3::new(0.7, -0.4, 1.1);
     let mut want = motor.to_vec();

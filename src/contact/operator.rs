@@ -132,6 +132,10 @@ pub struct PathComponent {
     pub omega_rad_per_s: f64,
     #[serde(default)]
     pub phase_rad: f64,
+    /// When this component starts (s), fading in over the grasp's `ramp_s`; default the
+    /// grasp's `start_s`. Lets a non-repeating part start later than the periodic part.
+    #[serde(default)]
+    pub start_s: Option<f64>,
 }
 
 /// The operator in the physics world.
@@ -280,6 +284,15 @@ impl Operator {
                         "ramp_s must be > 0 and start_s >= 0",
                     ));
                 }
+                if let Some(k) = path
+                    .iter()
+                    .position(|c| c.start_s.is_some_and(|s| !(s >= 0.0)))
+                {
+                    return Err(ContactError::invalid(
+                        &format!("operator.grasp.path[{k}].start_s"),
+                        "must be >= 0",
+                    ));
+                }
                 let pose = convert::to_na_pose(world.bodies[grasped].position());
                 op.grasp = Some((grasped, pose.inverse_transform_point(&contact_point)));
             }
@@ -322,18 +335,18 @@ impl Operator {
                 ramp_s,
                 path,
             }) => {
-                let tau = t - start_s;
-                if tau <= 0.0 {
-                    return self.contact_point;
-                }
-                // Smooth fade-in so the hand starts at rest.
-                let fade = if tau < *ramp_s {
-                    0.5 - 0.5 * (std::f64::consts::PI * tau / ramp_s).cos()
-                } else {
-                    1.0
-                };
                 let mut p = self.contact_point;
                 for c in path {
+                    let tau = t - c.start_s.unwrap_or(*start_s);
+                    if tau <= 0.0 {
+                        continue;
+                    }
+                    // Smooth fade-in so the hand starts at rest.
+                    let fade = if tau < *ramp_s {
+                        0.5 - 0.5 * (std::f64::consts::PI * tau / ramp_s).cos()
+                    } else {
+                        1.0
+                    };
                     let d = Vector3::from(c.direction).normalize();
                     // Zero offset at the start: sin(ωτ + φ) - sin(φ).
                     p += d

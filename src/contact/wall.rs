@@ -104,10 +104,16 @@ impl Wall {
     ) -> Result<Self, ContactError> {
         let p = &params;
         if !(p.stiffness_n_per_m > 0.0) {
-            return Err(ContactError::invalid("wall.stiffness_n_per_m", "must be > 0"));
+            return Err(ContactError::invalid(
+                "wall.stiffness_n_per_m",
+                "must be > 0",
+            ));
         }
         if !(p.damping_n_s_per_m >= 0.0) {
-            return Err(ContactError::invalid("wall.damping_n_s_per_m", "must be >= 0"));
+            return Err(ContactError::invalid(
+                "wall.damping_n_s_per_m",
+                "must be >= 0",
+            ));
         }
         if !(p.preload_n >= 0.0) {
             return Err(ContactError::invalid("wall.preload_n", "must be >= 0"));
@@ -189,7 +195,10 @@ impl Wall {
                     .multibody_joints
                     .get_mut(handle)
                     .ok_or_else(|| ContactError::invalid("wall", "hinge missing"))?;
-                let dof = mb.link(link_id).ok_or_else(|| ContactError::invalid("wall", "link missing"))?.assembly_id();
+                let dof = mb
+                    .link(link_id)
+                    .ok_or_else(|| ContactError::invalid("wall", "link missing"))?
+                    .assembly_id();
                 mb.damping_mut()[dof] = damping;
                 mb.link_mut(link_id)
                     .ok_or_else(|| ContactError::invalid("wall", "link missing"))?

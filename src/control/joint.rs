@@ -88,6 +88,8 @@ pub struct JointTick {
 pub struct JointControl {
     control: ControlType,
     startup_law: &'static Law,
+    /// The type the start-up law reports as its mode.
+    startup_mode: ControlType,
     pa_law: &'static Law,
     gains: LawGains,
     t_switch: f64,
@@ -115,7 +117,12 @@ impl JointControl {
         let g = &p.gains;
         let s = &p.pasf;
         let control = p.control;
-        let startup_law = law(control.startup());
+        let (startup_law, startup_mode) = match (control.is_pa(), p.pasf.startup) {
+            (true, super::params::Startup::ImpedanceForm) => {
+                (&super::law::IMPEDANCE_FORM, ControlType::Impedance)
+            }
+            _ => (law(control.startup()), control.startup()),
+        };
         let pa_law = law(control);
         let laws: &[&Law] = if control.is_pa() {
             &[startup_law, pa_law]
@@ -189,6 +196,7 @@ impl JointControl {
         Ok(Self {
             control,
             startup_law,
+            startup_mode,
             pa_law,
             gains: LawGains {
                 ki: g.ki,
@@ -334,7 +342,7 @@ impl JointControl {
             mode: if want_pa {
                 self.control
             } else {
-                self.control.startup()
+                self.startup_mode
             },
             startup: self.control.is_pa() && !want_pa,
             rho,

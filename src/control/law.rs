@@ -140,6 +140,10 @@ pub const TABLE: [Law; ControlType::ALL.len()] = [
     ),
 ];
 
+/// Conventional impedance control in impedance form, `a_ref = (Zv (v^cmd - v) - f̂)/Mv`: PIAF's
+/// periodic row on the unseparated signals (a start-up law, [`super::params::Startup`]).
+pub const IMPEDANCE_FORM: Law = conventional(ch([Z, O, O, O], [MZ, O, M, O], Ctrl::InvMv));
+
 /// The row of [`TABLE`] of a control type: an exhaustive match, so that a new control type
 /// does not compile without its row, and a control type can never fall back to another's law.
 pub const fn table_index(c: ControlType) -> usize {

@@ -27,7 +27,7 @@ pub use dob::Dob;
 pub use error::ControlError;
 pub use filter::{ImpedanceFilter, ImpedanceOut, LowPass, PseudoDerivative};
 pub use joint::{Commands, JointControl, JointInput, JointTick};
-pub use params::{Gains, JointParams, NominalJoint, PasfParams};
+pub use params::{Gains, JointParams, NominalJoint, PasfParams, Startup};
 pub use pasf::Pasf;
 pub use pasf_high::PasfHigh;
 pub use rtob::Rtob;

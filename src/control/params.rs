@@ -100,6 +100,24 @@ pub struct PasfParams {
     /// the P/A law at the switch fades out (bumpless transfer).
     #[serde(default = "default_bumpless_tau")]
     pub bumpless_tau: f64,
+    /// The control that runs for t < t_switch.
+    #[serde(default)]
+    pub startup: Startup,
+}
+
+/// The start-up control of a P/A experiment.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Startup {
+    /// The conventional control of the same family ([`super::ControlType::startup`]).
+    #[default]
+    Family,
+    /// Impedance control in impedance form, `a_ref = (Zv (v^cmd - v) - f̂)/Mv` on the whole
+    /// signals: PIAF's periodic row of Table II without the separation. It needs no position
+    /// gains, and it leaves at the switch the periodic force `-Hv θ_p` that PIAF then keeps
+    /// (a force start-up at 0 N leaves a periodic force that PIAF must change, and ρ = 0.01 rad/s
+    /// learns a change at 2 % per period).
+    ImpedanceForm,
 }
 
 impl Default for PasfParams {
@@ -111,6 +129,7 @@ impl Default for PasfParams {
             t_switch: default_t_switch(),
             order: default_order(),
             bumpless_tau: default_bumpless_tau(),
+            startup: Startup::Family,
         }
     }
 }

@@ -315,6 +315,15 @@ impl Scenario {
         {
             g.start_s -= dt;
         }
+        if let Some(g) = self.operator.as_mut().and_then(|o| o.grasp.as_mut()) {
+            for c in &mut g.path {
+                if let Some(s) = &mut c.start_s
+                    && *s >= first_event
+                {
+                    *s -= dt;
+                }
+            }
+        }
         for e in &mut self.events_s {
             e[0] -= dt;
             e[1] -= dt;

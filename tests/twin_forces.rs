@@ -119,6 +119,7 @@ fn a_grasp_off_the_centre_of_mass_gives_the_joints_jt_f() {
                 amplitude_m: amplitude,
                 omega_rad_per_s: std::f64::consts::FRAC_PI_2 / dt,
                 phase_rad: 0.0,
+                start_s: None,
             }],
         }),
     };

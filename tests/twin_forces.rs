@@ -192,3 +192,41 @@ fn motor_torques_and_external_wrenches_add_up() {
     assert_eq!((f, m), (Vector3::zeros(), Vector3::zeros()));
     assert_eq!(n, motor.len());
 }
+
+/// Several forces on one link summed as a wrench (total force, moment about the world origin)
+/// give the same joint torques as the forces one by one: `τ_j = a_j · (M - o_j × F)`.
+#[test]
+fn a_wrench_is_its_forces() {
+    let desc = load();
+    let t = twin(&desc);
+    let link = desc.tool().link;
+    let base = Point3::from(t.link_pose(link).translation.vector);
+    let forces = [
+        (
+            base + Vector3::new(0.01, -0.02, 0.03),
+            Vector3::new(12.0, -3.0, 40.0),
+        ),
+        (
+            base + Vector3::new(-0.04, 0.05, 0.0),
+            Vector3::new(-7.0, 9.0, 2.0),
+        ),
+        (
+            base + Vector3::new(0.0, 0.0, -0.06),
+            Vector3::new(0.5, 0.0, -25.0),
+        ),
+    ];
+    let mut one_by_one = vec![0.0; desc.dof()];
+    let (mut f, mut m) = (Vector3::zeros(), Vector3::zeros());
+    for (p, x) in &forces {
+        t.add_joint_torques_of_force(link, p, x, &mut one_by_one);
+        f += x;
+        m += p.coords.cross(x);
+    }
+    let mut summed = vec![0.0; desc.dof()];
+    t.add_joint_torques_of_wrench(link, &f, &m, &mut summed);
+    let scale = one_by_one.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    assert!(scale > 1.0);
+    for (a, b) in one_by_one.iter().zip(&summed) {
+        assert!((a - b).abs() < 1e-12 * scale, "{a} vs {b}");
+    }
+}

@@ -96,6 +96,8 @@ pub struct Environment {
     monitors: Vec<(Monitor, bool)>,
     trip: Option<Trip>,
     forces: ContactForces,
+    /// Whether any arm link collider takes part in contact (none does today: see `build`).
+    links_enabled: bool,
 }
 
 impl Environment {
@@ -191,6 +193,7 @@ impl Environment {
             monitors,
             trip: None,
             forces: ContactForces::default(),
+            links_enabled: false,
         })
     }
 

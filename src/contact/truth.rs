@@ -20,9 +20,11 @@ impl Environment {
         let dt = world.integration_parameters.dt;
         let arm_side = |c: ColliderHandle| {
             c == self.probe
-                || world.colliders.get(c).is_some_and(|col| {
-                    col.is_enabled() && col.parent().and_then(|b| twin.link_of_body(b)).is_some()
-                })
+                || (self.links_enabled
+                    && world.colliders.get(c).is_some_and(|col| {
+                        col.is_enabled()
+                            && col.parent().and_then(|b| twin.link_of_body(b)).is_some()
+                    }))
         };
         let mut add = |c: ColliderHandle| {
             for pair in world.narrow_phase.contact_pairs_with(c) {
@@ -44,6 +46,8 @@ impl Environment {
                     continue;
                 };
                 let pose = convert::to_na_pose(col.position());
+                // The pair's forces on this collider's link, summed as one wrench.
+                let (mut force, mut moment) = (Vector3::zeros(), Vector3::zeros());
                 for m in pair.solver_manifolds() {
                     let normal = convert::to_na_vector(m.data.normal);
                     // The normal points from collider 1 to collider 2: the contact pushes
@@ -65,16 +69,24 @@ impl Environment {
                         let p: Point3<f64> =
                             pose * (sub * Point3::from(convert::to_na_vector(local)));
                         let f: Vector3<f64> = normal * (sign * pt.data.impulse / dt);
-                        twin.add_joint_torques_of_force(link, &p, &f, tau);
+                        force += f;
+                        moment += p.coords.cross(&f);
                     }
+                }
+                if force != Vector3::zeros() {
+                    twin.add_joint_torques_of_wrench(link, &force, &moment, tau);
                 }
             }
         };
         add(self.probe);
-        for links in &twin.handles().colliders {
-            for &c in links {
-                if world.colliders.get(c).is_some_and(|col| col.is_enabled()) {
-                    add(c);
+        // Link colliders meet the environment only where they are enabled (the scenarios
+        // disable them: they meet nothing).
+        if self.links_enabled {
+            for links in &twin.handles().colliders {
+                for &c in links {
+                    if world.colliders.get(c).is_some_and(|col| col.is_enabled()) {
+                        add(c);
+                    }
                 }
             }
         }

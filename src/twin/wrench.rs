@@ -39,9 +39,56 @@ impl Twin {
         force: &Vector3<f64>,
         tau: &mut [f64],
     ) {
+        let mb = self
+            .world
+            .multibody_joints
+            .get_multibody(self.arm.multibody)
+            .expect("the arm's multibody exists");
+        let p = convert::vector(&point.coords);
+        let f = convert::vector(force);
         for (j, t) in tau.iter_mut().enumerate().take(link.min(self.dof())) {
-            let (a, o) = self.joint_axis(j);
-            *t += a.dot(&(point - o).cross(force));
+            let frame1 = mb
+                .link(j + 1)
+                .expect("one link per joint")
+                .joint()
+                .data
+                .local_frame1;
+            let parent = self.world.bodies[self.arm.bodies[j]].position();
+            let axis = parent.rotation * (frame1.rotation * Vector::X);
+            let origin = parent.transform_point(frame1.translation);
+            *t += axis.dot((p - origin).cross(f));
+        }
+    }
+
+    /// Adds to `tau` the joint torques of a wrench on link `link`: the total force `force` (N,
+    /// world) and its total moment about the world origin `moment` (N m), i.e. `Σ p_i × f_i`
+    /// of the forces `f_i` at points `p_i`. One pass over the joints for any number of forces:
+    /// `τ_j = a_j · (M - o_j × F)`.
+    pub fn add_joint_torques_of_wrench(
+        &self,
+        link: usize,
+        force: &Vector3<f64>,
+        moment: &Vector3<f64>,
+        tau: &mut [f64],
+    ) {
+        let mb = self
+            .world
+            .multibody_joints
+            .get_multibody(self.arm.multibody)
+            .expect("the arm's multibody exists");
+        let f = convert::vector(force);
+        let m = convert::vector(moment);
+        for (j, t) in tau.iter_mut().enumerate().take(link.min(self.dof())) {
+            let frame1 = mb
+                .link(j + 1)
+                .expect("one link per joint")
+                .joint()
+                .data
+                .local_frame1;
+            let parent = self.world.bodies[self.arm.bodies[j]].position();
+            let axis = parent.rotation * (frame1.rotation * Vector::X);
+            let origin = parent.transform_point(frame1.translation);
+            *t += axis.dot(m - origin.cross(f));
         }
     }
 

@@ -200,8 +200,16 @@ impl VerifyReport {
         let mut s = String::new();
         let _ = writeln!(
             s,
-            "{:<10} {:<44} {:>8} {:>8} {:>6} {:<7} {:>7} {:>7}  safety",
-            "experiment", "objective", "truth", "estimate", "limit", "verdict", "wall N", "hand N"
+            "{:<10} {:<44} {:>12} {:>8} {:>8} {:>6} {:<7} {:>7} {:>7}  safety",
+            "experiment",
+            "objective",
+            "reference",
+            "truth",
+            "estimate",
+            "limit",
+            "verdict",
+            "wall N",
+            "hand N"
         );
         let pct = |r: Option<f64>| {
             r.map(|r| format!("{:.2}%", 100.0 * r))
@@ -225,11 +233,19 @@ impl VerifyReport {
                 } else {
                     (String::new(), String::new(), "")
                 };
+                // What the objective grades: the RMS of its reference (the commanded or
+                // prescribed motion or force), in the scenario's units where it has them.
+                let reference = match &o.task {
+                    Some(t) => format!("{:.2} {}", t.reference_rms, t.units),
+                    None if o.units == "rad" => format!("{:.1} mrad", 1e3 * o.truth.reference_rms),
+                    None => format!("{:.2} {}", o.truth.reference_rms, o.units),
+                };
                 let _ = writeln!(
                     s,
-                    "{:<10} {:<44} {:>8} {:>8} {:>5.1}% {:<7} {:>7} {:>7}  {}",
+                    "{:<10} {:<44} {:>12} {:>8} {:>8} {:>5.1}% {:<7} {:>7} {:>7}  {}",
                     if i == 0 { e.experiment.as_str() } else { "" },
                     objective,
+                    reference,
                     pct(o.truth.relative_rms_error),
                     pct(o.estimate.relative_rms_error),
                     100.0 * o.threshold,

@@ -1,0 +1,70 @@
+//! `patwin verify` as a user runs it: one table, a JSON report, exit 0 only when every
+//! experiment passes; an experiment that cannot be read is an error row, not a crash.
+
+mod common;
+
+use std::process::Command;
+
+use common::*;
+
+#[test]
+fn verify_grades_what_it_finds_and_names_what_it_cannot_read() {
+    let dir = temp_dir("verify");
+    // Only pvaf is there; force.json is malformed; the other seven are missing.
+    write_scenario(&dir, "pvaf.json", json("pvaf"));
+    std::fs::write(dir.join("force.json"), "{ \"name\": ").unwrap();
+    let report = dir.join("out/verify.json");
+    let out = Command::new(env!("CARGO_BIN_EXE_patwin"))
+        .args(["verify", "--duration", "20", "--jobs", "2", "--scenarios"])
+        .arg(&dir)
+        .arg("--out")
+        .arg(&report)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stdout}\n{stderr}");
+    assert!(stdout.contains("1 of 9 experiments pass"), "{stdout}");
+    assert!(stdout.contains("pvaf"), "{stdout}");
+
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(doc["passed"], false);
+    let exps = doc["experiments"].as_array().unwrap();
+    assert_eq!(exps.len(), 9);
+    let find = |name: &str| exps.iter().find(|e| e["experiment"] == name).unwrap();
+    // pvaf passed both objectives in both windows, graded from the truth.
+    let pvaf = find("pvaf");
+    assert_eq!(pvaf["passed"], true, "{pvaf:#}");
+    let objectives = pvaf["objectives"].as_array().unwrap();
+    assert_eq!(objectives.len(), 4);
+    for o in objectives {
+        assert_eq!(o["verdict"], "pass", "{o:#}");
+        assert!(
+            o["truth"]["relative_rms_error"].as_f64().unwrap() <= o["threshold"].as_f64().unwrap()
+        );
+        assert!(o["estimate"]["relative_rms_error"].is_number());
+    }
+    // The malformed file and a missing one: errors naming the file.
+    let force = find("force");
+    assert_eq!(force["passed"], false);
+    let err = force["error"].as_str().unwrap();
+    assert!(err.contains("force.json") && err.contains("json"), "{err}");
+    let piaf = find("piaf");
+    assert!(
+        piaf["error"].as_str().unwrap().contains("cannot read"),
+        "{piaf:#}"
+    );
+}
+
+#[test]
+fn verify_rejects_a_bad_duration_before_running() {
+    let out = Command::new(env!("CARGO_BIN_EXE_patwin"))
+        .args(["verify", "--duration", "0"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("--duration"), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+}

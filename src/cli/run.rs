@@ -103,15 +103,19 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
 fn report(args: &RunArgs, summary: &Summary) -> anyhow::Result<i32> {
     let json = serde_json::to_string_pretty(summary)?;
     if let Some(path) = &args.summary {
-        std::fs::write(path, &json)
+        crate::output::write_atomic(path, json.as_bytes())
             .with_context(|| format!("{}: cannot write the summary", path.display()))?;
     }
+    // A run that failed before its first step (its recording could not start) has nothing to
+    // summarize: the error line says it all.
+    let nothing_ran = summary.steps == 0 && matches!(summary.ending, Ending::Failed(_));
     if args.json {
         println!("{json}");
-    } else if !args.quiet {
+    } else if !args.quiet && !nothing_ran {
         eprint!("{}", summary.table());
     }
     match &summary.ending {
+        Ending::Failed(r) if nothing_ran => eprintln!("error: {r}"),
         Ending::Diverged(r) => eprintln!(
             "error: {}: diverged: {r} (recording kept)",
             args.scenario.display()

@@ -48,7 +48,7 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<i32> {
     opts.record_dir = args.record.clone();
     let report = verify(&opts);
     let json = serde_json::to_string_pretty(&report)?;
-    std::fs::write(&args.out, &json)
+    crate::output::write_atomic(&args.out, json.as_bytes())
         .with_context(|| format!("--out {}: cannot write the report", args.out.display()))?;
     if args.json {
         println!("{json}");

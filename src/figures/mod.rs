@@ -148,9 +148,11 @@ pub fn write_all(out_dir: &Path) -> Result<Vec<Written>, FiguresError> {
     let write = |g: &Generated| -> Result<Written, FiguresError> {
         let png = out_dir.join(format!("{}.png", g.stem));
         let csv = out_dir.join(format!("{}.csv", g.stem));
-        std::fs::write(&csv, g.csv.to_text()).map_err(|e| FiguresError::Write {
-            path: csv.clone(),
-            reason: e.to_string(),
+        crate::output::write_atomic(&csv, g.csv.to_text().as_bytes()).map_err(|e| {
+            FiguresError::Write {
+                path: csv.clone(),
+                reason: e.to_string(),
+            }
         })?;
         render(&g.figure, &png).map_err(|source| FiguresError::Render {
             path: png.clone(),

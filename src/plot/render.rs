@@ -128,8 +128,25 @@ pub enum RenderError {
     Drawing { reason: String },
 }
 
-/// Renders `fig` to the PNG file `path`.
+/// Renders `fig` to the PNG file `path`: drawn into a temporary file beside it and renamed
+/// into place, so that `path` is never half-written.
 pub fn render(fig: &Figure, path: &Path) -> Result<(), RenderError> {
+    if std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
+        return draw(fig, path); // a device or a pipe: in place
+    }
+    let temp = crate::output::temp_path(path);
+    let result = draw(fig, &temp).and_then(|()| {
+        std::fs::rename(&temp, path).map_err(|e| RenderError::Drawing {
+            reason: format!("cannot move it into place: {e}"),
+        })
+    });
+    if result.is_err() {
+        let _ = std::fs::remove_file(&temp);
+    }
+    result
+}
+
+fn draw(fig: &Figure, path: &Path) -> Result<(), RenderError> {
     register_font();
     let err = |e: &dyn std::fmt::Display| RenderError::Drawing {
         reason: e.to_string(),

@@ -78,6 +78,9 @@ pub enum RecordError {
         #[source]
         source: std::io::Error,
     },
+    /// The target is held by another run, or its lock cannot be taken (`reason` names it).
+    #[error("{reason}")]
+    Claim { path: PathBuf, reason: String },
     #[error("writing recording {} failed: {reason}", path.display())]
     Write { path: PathBuf, reason: String },
     #[error("recording {}: the recorder thread panicked", path.display())]

@@ -60,6 +60,8 @@ const N_CHANNELS: usize = 9;
 pub(crate) struct Sink {
     writer: mcap::Writer<BufWriter<File>>,
     path: PathBuf,
+    /// The target, locked; the writer fills its temporary file until `finish` renames it.
+    claim: crate::output::Claim,
     channel_ids: [u16; N_CHANNELS],
     sequences: [u32; N_CHANNELS],
     buf: Vec<u8>,
@@ -121,7 +123,11 @@ impl Sink {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(create_err)?;
         }
-        let file = File::create(&path).map_err(create_err)?;
+        let claim = crate::output::Claim::new(&path).map_err(|e| RecordError::Claim {
+            path: path.clone(),
+            reason: e.to_string(),
+        })?;
+        let file = File::create(claim.temp()).map_err(create_err)?;
         let options = WriteOptions::new()
             .compression(Some(Compression::Zstd))
             .compression_level(ZSTD_LEVEL)
@@ -142,6 +148,7 @@ impl Sink {
         let mut sink = Sink {
             writer,
             path,
+            claim,
             channel_ids: [0; N_CHANNELS],
             sequences: [0; N_CHANNELS],
             buf: Vec::with_capacity(4096),
@@ -340,6 +347,11 @@ impl Sink {
             .metadata()
             .map(|m| m.len())
             .map_err(|e| write_err(&path, "reading the file size", e))?;
+        drop(file);
+        // Complete: move it into place (until now it was the hidden temporary file).
+        self.claim
+            .commit()
+            .map_err(|e| write_err(&path, "finalizing", e))?;
         Ok(WriterReport { messages, bytes })
     }
 }

@@ -1,0 +1,121 @@
+//! Output files are never half-written and never shared: a run writes its recording to a
+//! hidden temporary file and renames it into place when it is complete, and a second run with
+//! the same `--out` refuses to start while the first holds it.
+
+mod common;
+
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use common::*;
+use patwin::record::summarize;
+
+#[test]
+fn a_second_run_with_the_same_out_refuses_and_the_first_completes() {
+    let dir = temp_dir("same-out");
+    let out = dir.join("same.mcap");
+    let mut first = Command::new(env!("CARGO_BIN_EXE_patwin"))
+        .args(["run", &scenario_path("pvaf").display().to_string()])
+        .args(["--duration", "4", "--quiet", "--out"])
+        .arg(&out)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until the first run is writing (its temporary file exists), not for a fixed time.
+    let start = Instant::now();
+    let writing = || {
+        std::fs::read_dir(&dir)
+            .unwrap()
+            .flatten()
+            .any(|e| e.file_name().to_string_lossy().contains(".partial-"))
+    };
+    while !writing() {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the first run never started writing"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(!out.exists(), "the target appears only when it is complete");
+
+    let second = Command::new(env!("CARGO_BIN_EXE_patwin"))
+        .args(["run", &scenario_path("force").display().to_string()])
+        .args(["--duration", "1", "--quiet", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&second.stderr);
+    assert_eq!(second.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("another run is writing"), "{stderr}");
+    assert!(stderr.contains("same.mcap"), "{stderr}");
+
+    let status = first.wait().unwrap();
+    assert_eq!(status.code(), Some(0));
+    // The first run's file is whole, and only its own: one scenario's metadata.
+    let summary = summarize(&out).unwrap();
+    assert!(summary.finalized);
+    let rec = patwin::record::read_recording(&out, &["/pa"]).unwrap();
+    assert_eq!(rec.table("/pa").unwrap().len(), 40_000);
+    // No temporary file is left behind.
+    let left: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".partial-"))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+    // The target is free again: a third run may write it.
+    let third = Command::new(env!("CARGO_BIN_EXE_patwin"))
+        .args(["run", &scenario_path("force").display().to_string()])
+        .args(["--duration", "0.2", "--quiet", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(
+        third.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&third.stderr)
+    );
+}
+
+#[test]
+fn a_summary_is_written_whole_or_not_at_all() {
+    let dir = temp_dir("summary-atomic");
+    let path = dir.join("s.json");
+    patwin::output::write_atomic(&path, b"{\"a\": 1}").unwrap();
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), "{\"a\": 1}");
+    // A directory where the file should go: an error naming the file, the old content kept.
+    let blocked = dir.join("blocked");
+    std::fs::create_dir_all(blocked.join("x")).unwrap();
+    let err = patwin::output::write_atomic(&blocked, b"new").unwrap_err();
+    assert!(err.to_string().contains("blocked"), "{err}");
+    assert!(
+        std::fs::read_dir(&dir)
+            .unwrap()
+            .flatten()
+            .all(|e| !e.file_name().to_string_lossy().contains(".partial-")),
+        "a failed write leaves no temporary file"
+    );
+}
+
+#[test]
+fn a_device_is_written_in_place_never_replaced() {
+    use std::os::unix::fs::FileTypeExt;
+    let out = Command::new(env!("CARGO_BIN_EXE_patwin"))
+        .args(["run", &scenario_path("force").display().to_string()])
+        .args(["--duration", "0.2", "--quiet", "--out", "/dev/null"])
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let meta = std::fs::metadata("/dev/null").unwrap();
+    assert!(
+        meta.file_type().is_char_device(),
+        "/dev/null is still a device"
+    );
+}

@@ -102,17 +102,14 @@ fn a_summary_is_written_whole_or_not_at_all() {
 #[test]
 fn a_device_is_written_in_place_never_replaced() {
     use std::os::unix::fs::FileTypeExt;
-    let out = Command::new(env!("CARGO_BIN_EXE_patwin"))
-        .args(["run", &scenario_path("force").display().to_string()])
-        .args(["--duration", "0.2", "--quiet", "--out", "/dev/null"])
-        .output()
-        .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    // A summary to /dev/null, and a claim on it as a recording would take.
+    patwin::output::write_atomic(std::path::Path::new("/dev/null"), b"{}").unwrap();
+    let claim = patwin::output::Claim::new(std::path::Path::new("/dev/null")).unwrap();
+    assert_eq!(claim.temp(), std::path::Path::new("/dev/null"));
+    // A second claim does not wait for the first: a device has no lock.
+    let again = patwin::output::Claim::new(std::path::Path::new("/dev/null")).unwrap();
+    claim.commit().unwrap();
+    again.commit().unwrap();
     let meta = std::fs::metadata("/dev/null").unwrap();
     assert!(
         meta.file_type().is_char_device(),

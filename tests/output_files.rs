@@ -116,3 +116,42 @@ fn a_device_is_written_in_place_never_replaced() {
         "/dev/null is still a device"
     );
 }
+
+/// Runs `patwin` with `args`; (exit code, stderr).
+fn patwin(args: &[&str]) -> (Option<i32>, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_patwin"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn output_paths_and_durations_are_checked_before_the_run_and_name_their_flag() {
+    let pvaf = scenario_path("pvaf").display().to_string();
+    let dir = temp_dir("flags");
+    let missing = dir.join("no/such/dir/x.mcap").display().to_string();
+    let cases: [(&[&str], &str); 6] = [
+        (&["run", &pvaf, "--out", &missing], "--out"),
+        (&["run", &pvaf, "--summary", &missing], "--summary"),
+        (&["run", &pvaf, "--duration", "0"], "--duration"),
+        (&["run", &pvaf, "--duration", "-5"], "--duration"),
+        (&["bench", &pvaf, "--seconds", "0"], "--seconds"),
+        (&["run", &pvaf, "--out", "/proc/x.mcap"], "/proc/x.mcap"),
+    ];
+    for (args, flag) in cases {
+        let (code, stderr) = patwin(args);
+        assert_eq!(code, Some(1), "{args:?}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{args:?}: one line: {stderr}");
+        assert!(stderr.contains(flag), "{args:?} names {flag}: {stderr}");
+        assert!(
+            !stderr.contains("duration_s"),
+            "{args:?} blames the flag: {stderr}"
+        );
+    }
+    // Nothing was created for the mistyped directory.
+    assert!(!dir.join("no").exists());
+}

@@ -13,7 +13,7 @@ fn verify_grades_what_it_finds_and_names_what_it_cannot_read() {
     // Only pvaf is there; force.json is malformed; the other seven are missing.
     write_scenario(&dir, "pvaf.json", json("pvaf"));
     std::fs::write(dir.join("force.json"), "{ \"name\": ").unwrap();
-    let report = dir.join("out/verify.json");
+    let report = dir.join("verify.json");
     let out = Command::new(env!("CARGO_BIN_EXE_patwin"))
         .args(["verify", "--duration", "20", "--jobs", "2", "--scenarios"])
         .arg(&dir)

@@ -12,7 +12,7 @@ pub struct BenchArgs {
     #[arg(default_value = "scenarios/pvaf.json")]
     pub scenario: PathBuf,
     /// Simulated seconds to measure.
-    #[arg(long, default_value_t = 5.0)]
+    #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
     pub seconds: f64,
     /// One JSON document on stdout.
     #[arg(long)]
@@ -20,6 +20,7 @@ pub struct BenchArgs {
 }
 
 pub fn run(args: BenchArgs) -> anyhow::Result<i32> {
+    super::run::check_seconds("--seconds", Some(args.seconds))?;
     let setup = Setup::from_file(&args.scenario, Some(args.seconds))?;
     let out = std::env::temp_dir().join(format!("patwin-bench-{}.mcap", std::process::id()));
     let summary = sim::run(

@@ -22,7 +22,7 @@ pub struct RunArgs {
     #[arg(long, conflicts_with = "out")]
     pub no_record: bool,
     /// Simulated duration (s), overriding the scenario's.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f64>,
     /// Also write the summary as JSON to this file.
     #[arg(long)]
@@ -58,7 +58,39 @@ pub fn exit_code(summary: &Summary) -> i32 {
     }
 }
 
+/// A directory an output goes into must exist (patwin creates only its default `runs/`), so
+/// that a mistyped path is an error before the run, not a new directory tree after it.
+pub fn check_output_dir(flag: &str, path: &std::path::Path) -> anyhow::Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty())
+        && !dir.is_dir()
+    {
+        anyhow::bail!(
+            "{flag} {}: directory {} does not exist (patwin creates only its default runs/)",
+            path.display(),
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
+/// A positive, finite number of seconds given with `flag`.
+pub fn check_seconds(flag: &str, value: Option<f64>) -> anyhow::Result<()> {
+    match value {
+        Some(v) if !(v > 0.0 && v.is_finite()) => {
+            anyhow::bail!("{flag}: {v} s must be a positive number of seconds")
+        }
+        _ => Ok(()),
+    }
+}
+
 pub fn run(args: RunArgs) -> anyhow::Result<i32> {
+    check_seconds("--duration", args.duration)?;
+    if let Some(out) = &args.out {
+        check_output_dir("--out", out)?;
+    }
+    if let Some(summary) = &args.summary {
+        check_output_dir("--summary", summary)?;
+    }
     let setup = Setup::from_file(&args.scenario, args.duration)?;
     let out = args
         .out

@@ -17,7 +17,7 @@ pub struct VerifyArgs {
     pub jobs: usize,
     /// Shorten every run to this many seconds, moving its aperiodic events earlier (at least
     /// the start-up, two periods and an event: 20 s for the bundled experiments).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f64>,
     /// Write the report as JSON to this file.
     #[arg(long, default_value = "runs/verify.json")]

@@ -7,6 +7,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::scenario::{Setup, load};
+use crate::sim::objectives::percent;
 use crate::sim::{self, Ending, Objective, RunOptions, Summary, Verdict};
 
 /// The nine experiments, as `scenarios/<name>.json`: the three conventional controls, then the
@@ -211,10 +212,6 @@ impl VerifyReport {
             "wall N",
             "hand N"
         );
-        let pct = |r: Option<f64>| {
-            r.map(|r| format!("{:.2}%", 100.0 * r))
-                .unwrap_or_else(|| "-".into())
-        };
         for e in &self.experiments {
             if let Some(err) = &e.error
                 && e.objectives.is_empty()
@@ -246,14 +243,10 @@ impl VerifyReport {
                     if i == 0 { e.experiment.as_str() } else { "" },
                     objective,
                     reference,
-                    pct(o.truth.relative_rms_error),
-                    pct(o.estimate.relative_rms_error),
+                    percent(o.truth.relative_rms_error),
+                    percent(o.estimate.relative_rms_error),
                     100.0 * o.threshold,
-                    match o.verdict {
-                        Verdict::Pass => "pass",
-                        Verdict::Fail => "FAIL",
-                        Verdict::Ungraded => "-",
-                    },
+                    o.verdict.label(),
                     wall,
                     hand,
                     safety

@@ -159,6 +159,23 @@ pub enum Verdict {
     Ungraded,
 }
 
+impl Verdict {
+    /// "pass", "FAIL" or "-" for tables.
+    pub fn label(self) -> &'static str {
+        match self {
+            Verdict::Pass => "pass",
+            Verdict::Fail => "FAIL",
+            Verdict::Ungraded => "-",
+        }
+    }
+}
+
+/// A relative error as a percentage for tables ("2.51%"), "-" when there is none.
+pub fn percent(r: Option<f64>) -> String {
+    r.map(|r| format!("{:.2}%", 100.0 * r))
+        .unwrap_or_else(|| "-".into())
+}
+
 /// The errors of one objective from one source (truth or estimate).
 #[derive(Debug, Clone, Serialize)]
 pub struct Grade {

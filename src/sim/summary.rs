@@ -4,7 +4,7 @@
 use serde::Serialize;
 
 use crate::contact::{ForceLimit, Trip};
-use crate::sim::objectives::{Objective, Verdict};
+use crate::sim::objectives::{Objective, Verdict, percent};
 
 /// How a run ended.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -162,24 +162,16 @@ impl Summary {
                     Some(t) => (t.rms_error, t.units),
                     None => (o.truth.rms_error, o.units),
                 };
-                let pct = |r: Option<f64>| {
-                    r.map(|r| format!("{:.2}%", 100.0 * r))
-                        .unwrap_or_else(|| "-".into())
-                };
                 let _ = writeln!(
                     s,
                     "             {:<52} {:>11.4} {:<4} {:>9} {:>9} {:>5.1}%  {}",
                     o.name,
                     rms,
                     units,
-                    pct(o.truth.relative_rms_error),
-                    pct(o.estimate.relative_rms_error),
+                    percent(o.truth.relative_rms_error),
+                    percent(o.estimate.relative_rms_error),
                     100.0 * o.threshold,
-                    match o.verdict {
-                        Verdict::Pass => "pass",
-                        Verdict::Fail => "FAIL",
-                        Verdict::Ungraded => "-",
-                    }
+                    o.verdict.label()
                 );
             }
             for e in &self.estimators {

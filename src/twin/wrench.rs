@@ -14,19 +14,33 @@ use crate::twin::{Twin, convert};
 impl Twin {
     /// World axis `a_j` and origin `o_j` of joint `j` (0-based) at the current state.
     pub fn joint_axis(&self, j: usize) -> (Vector3<f64>, Point3<f64>) {
-        let mb = self
-            .world
-            .multibody_joints
-            .get_multibody(self.arm.multibody)
-            .expect("the arm's multibody exists");
-        let link = mb.link(j + 1).expect("one link per joint");
-        let parent = self.world.bodies[self.arm.bodies[j]].position();
-        let frame1 = link.joint().data.local_frame1;
-        let axis = parent.rotation * (frame1.rotation * Vector::X);
-        let origin = parent.transform_point(frame1.translation);
+        let (axis, origin) = self.axis_and_origin(self.multibody(), j);
         (
             convert::to_na_vector(axis),
             Point3::from(convert::to_na_vector(origin)),
+        )
+    }
+
+    fn multibody(&self) -> &Multibody {
+        self.world
+            .multibody_joints
+            .get_multibody(self.arm.multibody)
+            .expect("the arm's multibody exists")
+    }
+
+    /// The parent's rotation times frame1's x axis (`GenericJoint::local_axis1` would add the
+    /// anchor), and frame1's origin in the world.
+    fn axis_and_origin(&self, mb: &Multibody, j: usize) -> (Vector, Vector) {
+        let frame1 = mb
+            .link(j + 1)
+            .expect("one link per joint")
+            .joint()
+            .data
+            .local_frame1;
+        let parent = self.world.bodies[self.arm.bodies[j]].position();
+        (
+            parent.rotation * (frame1.rotation * Vector::X),
+            parent.transform_point(frame1.translation),
         )
     }
 
@@ -39,25 +53,7 @@ impl Twin {
         force: &Vector3<f64>,
         tau: &mut [f64],
     ) {
-        let mb = self
-            .world
-            .multibody_joints
-            .get_multibody(self.arm.multibody)
-            .expect("the arm's multibody exists");
-        let p = convert::vector(&point.coords);
-        let f = convert::vector(force);
-        for (j, t) in tau.iter_mut().enumerate().take(link.min(self.dof())) {
-            let frame1 = mb
-                .link(j + 1)
-                .expect("one link per joint")
-                .joint()
-                .data
-                .local_frame1;
-            let parent = self.world.bodies[self.arm.bodies[j]].position();
-            let axis = parent.rotation * (frame1.rotation * Vector::X);
-            let origin = parent.transform_point(frame1.translation);
-            *t += axis.dot((p - origin).cross(f));
-        }
+        self.add_joint_torques_of_wrench(link, force, &point.coords.cross(force), tau);
     }
 
     /// Adds to `tau` the joint torques of a wrench on link `link`: the total force `force` (N,

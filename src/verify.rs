@@ -36,6 +36,8 @@ pub struct VerifyOptions {
     pub duration_s: Option<f64>,
     /// Record each run as `<dir>/<name>.mcap`; `None` records nothing.
     pub record_dir: Option<PathBuf>,
+    /// Set (e.g. by a Ctrl-C handler) to stop every run; each ends as interrupted.
+    pub interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 impl VerifyOptions {
@@ -155,7 +157,7 @@ fn run_one(path: &Path, opts: &VerifyOptions) -> ExperimentResult {
         setup,
         RunOptions {
             out,
-            interrupt: Some(crate::cli::run::interrupt_flag()),
+            interrupt: opts.interrupt.clone(),
             ..RunOptions::default()
         },
     );

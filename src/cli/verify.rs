@@ -30,7 +30,8 @@ pub struct VerifyArgs {
     pub json: bool,
 }
 
-/// Exit 0 when every experiment passes, 2 when one fails, 1 on an error.
+/// Exit 0 when every experiment passes, 2 when one fails, 1 on an error, 130 on Ctrl-C (the
+/// report holds what ran).
 pub fn run(args: VerifyArgs) -> anyhow::Result<i32> {
     if let Some(d) = args.duration
         && !(d > 0.0 && d.is_finite())
@@ -46,6 +47,7 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<i32> {
     opts.jobs = args.jobs;
     opts.duration_s = args.duration;
     opts.record_dir = args.record.clone();
+    opts.interrupt = Some(super::run::interrupt_flag());
     let report = verify(&opts);
     let json = serde_json::to_string_pretty(&report)?;
     crate::output::write_atomic(&args.out, json.as_bytes())
@@ -56,5 +58,15 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<i32> {
         print!("{}", report.table());
         eprintln!("report: {}", args.out.display());
     }
-    Ok(if report.passed { 0 } else { 2 })
+    let interrupted = opts
+        .interrupt
+        .as_ref()
+        .is_some_and(|f| f.load(std::sync::atomic::Ordering::SeqCst));
+    Ok(if interrupted {
+        130
+    } else if report.passed {
+        0
+    } else {
+        2
+    })
 }

@@ -155,3 +155,29 @@ fn output_paths_and_durations_are_checked_before_the_run_and_name_their_flag() {
     // Nothing was created for the mistyped directory.
     assert!(!dir.join("no").exists());
 }
+
+#[test]
+fn a_periodic_command_that_is_no_harmonic_of_the_pasf_period_is_warned_about() {
+    let dir = temp_dir("harmonic");
+    let mut s = json("pvaf");
+    s["control"]["pasf"]["period"] = serde_json::json!(1.5);
+    let path = write_scenario(&dir, "pvaf15.json", s);
+    let (code, stderr) = patwin(&["check", &path.display().to_string()]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let warning = stderr
+        .lines()
+        .find(|l| l.starts_with("warning:"))
+        .unwrap_or_else(|| panic!("no warning: {stderr}"));
+    assert!(
+        warning.contains("pvaf15.json")
+            && warning.contains("commands.position_periodic.arc[0]")
+            && warning.contains("1.5"),
+        "{warning}"
+    );
+    // The bundled scenarios have none.
+    let (_, stderr) = patwin(&["check", &scenario_path("pvaf").display().to_string()]);
+    assert!(!stderr.contains("warning"), "{stderr}");
+    // A run says it too, in its summary.
+    let scenario = patwin::scenario::load(&path).unwrap();
+    assert_eq!(scenario.warnings().len(), 1);
+}

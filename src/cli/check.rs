@@ -16,12 +16,17 @@ pub fn run(args: CheckArgs) -> anyhow::Result<i32> {
     let mut bad = 0;
     for path in &args.scenarios {
         match Setup::from_file(path, None) {
-            Ok(s) => eprintln!(
-                "ok: {} ({}, {} s)",
-                path.display(),
-                s.scenario.control.control_type,
-                s.duration_s
-            ),
+            Ok(s) => {
+                for w in s.scenario.warnings() {
+                    eprintln!("warning: {}: {w}", path.display());
+                }
+                eprintln!(
+                    "ok: {} ({}, {} s)",
+                    path.display(),
+                    s.scenario.control.control_type,
+                    s.duration_s
+                )
+            }
             Err(e) => {
                 eprintln!("error: {e}");
                 bad += 1;

@@ -92,6 +92,11 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
         check_output_dir("--summary", summary)?;
     }
     let setup = Setup::from_file(&args.scenario, args.duration)?;
+    if !args.quiet {
+        for w in setup.scenario.warnings() {
+            eprintln!("warning: {}: {w}", args.scenario.display());
+        }
+    }
     let out = args
         .out
         .clone()

@@ -331,3 +331,37 @@ impl Scenario {
         self.duration_s -= dt;
     }
 }
+
+impl Scenario {
+    /// What is valid but likely not what the user meant, one line each naming the field: a
+    /// periodic command whose frequency is not a harmonic of the PASF period Π (the PASF then
+    /// counts it as aperiodic, and a P/A control's periodic loop fights it).
+    pub fn warnings(&self) -> Vec<String> {
+        let period = self.control.pasf.period;
+        let c = &self.commands;
+        let mut out = Vec::new();
+        for (name, map) in [
+            ("position_periodic", &c.position_periodic),
+            ("force_periodic", &c.force_periodic),
+        ] {
+            for (key, waves) in map {
+                for (i, w) in waves.iter().enumerate() {
+                    if w.omega_rad_per_s == 0.0 || w.amplitude == 0.0 {
+                        continue;
+                    }
+                    let k = w.omega_rad_per_s * period / std::f64::consts::TAU;
+                    if (k - k.round()).abs() > 1e-6 {
+                        out.push(format!(
+                            "commands.{name}.{key}[{i}]: ω = {} rad/s (period {:.4} s) is not a \
+                             harmonic of the PASF period Π = {period} s (ωΠ/2π = {k:.4}): the \
+                             PASF takes it as aperiodic",
+                            w.omega_rad_per_s,
+                            std::f64::consts::TAU / w.omega_rad_per_s.abs()
+                        ));
+                    }
+                }
+            }
+        }
+        out
+    }
+}

@@ -359,17 +359,19 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
             },
         })
         .collect();
-    let mut warnings: Vec<String> = saturation
-        .iter()
-        .filter(|x| x.fraction > SATURATION_WARNING)
-        .map(|x| {
-            format!(
-                "{} at its current limit {:.1} % of the time: its response is clipped",
-                x.joint,
-                100.0 * x.fraction
-            )
-        })
-        .collect();
+    let mut warnings: Vec<String> = s.warnings();
+    warnings.extend(
+        saturation
+            .iter()
+            .filter(|x| x.fraction > SATURATION_WARNING)
+            .map(|x| {
+                format!(
+                    "{} at its current limit {:.1} % of the time: its response is clipped",
+                    x.joint,
+                    100.0 * x.fraction
+                )
+            }),
+    );
     let objectives = evaluator
         .as_ref()
         .map(|e| e.objectives())

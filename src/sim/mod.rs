@@ -217,18 +217,7 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
                     c.iter().map(|&j| -tau_ext[j]),
                 );
                 for (e, &j) in estimates.iter_mut().zip(c) {
-                    let x = &ticks[j];
-                    *e = Signals {
-                        theta: x.theta,
-                        theta_p: x.theta_p,
-                        theta_a: x.theta_a,
-                        v: x.v,
-                        v_p: x.v_p,
-                        v_a: x.v_a,
-                        f: x.f,
-                        f_p: x.f_p,
-                        f_a: x.f_a,
-                    };
+                    *e = Signals::from(&ticks[j]);
                 }
                 let running = !setup.twin.is_stopped();
                 if let Some(ev) = &mut evaluator {

@@ -33,7 +33,7 @@
 
 use serde::Serialize;
 
-use crate::control::{Commands, ControlError, ControlType, ImpedanceFilter};
+use crate::control::{Commands, ControlError, ControlType, ImpedanceFilter, JointTick};
 
 /// Relative RMS error an objective must stay within to pass (the target; see the
 /// README's verify table for the bounds that physics sets instead).
@@ -136,6 +136,23 @@ pub struct Signals {
     pub f: f64,
     pub f_p: f64,
     pub f_a: f64,
+}
+
+impl From<&JointTick> for Signals {
+    /// The controller's estimates of one tick.
+    fn from(x: &JointTick) -> Self {
+        Self {
+            theta: x.theta,
+            theta_p: x.theta_p,
+            theta_a: x.theta_a,
+            v: x.v,
+            v_p: x.v_p,
+            v_a: x.v_a,
+            f: x.f,
+            f_p: x.f_p,
+            f_a: x.f_a,
+        }
+    }
 }
 
 impl Signals {

@@ -184,7 +184,7 @@
     <child link="link_1_s"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.792526803" upper="2.792526803" effort="85" velocity="2.792526803"/>
+    <limit lower="-2.792526803" upper="2.792526803" effort="135.94" velocity="2.792526803"/>
     <dynamics damping="1.92" friction="1.5"/>
   </joint>
   <joint name="joint_2_l" type="revolute">
@@ -200,7 +200,7 @@
     <child link="link_3_u"/>
     <origin xyz="0 0 0.27" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.7853981634" upper="3.665191429" effort="15.2" velocity="3.490658504"/>
+    <limit lower="-0.7853981634" upper="3.665191429" effort="15.23" velocity="3.490658504"/>
     <dynamics damping="0.91" friction="0.3"/>
   </joint>
   <joint name="joint_4_r" type="revolute">

@@ -181,3 +181,37 @@ fn a_periodic_command_that_is_no_harmonic_of_the_pasf_period_is_warned_about() {
     let scenario = patwin::scenario::load(&path).unwrap();
     assert_eq!(scenario.warnings().len(), 1);
 }
+
+#[test]
+fn inspect_warns_about_a_posture_outside_the_limits_and_check_about_effort_limits() {
+    let (code, stderr) = patwin(&["inspect", "--posture", "0,9,0,0,0,0"]);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(
+        stderr
+            .lines()
+            .any(|l| l.starts_with("warning: --posture: joint_2_l = 9 rad (515.7 deg)")),
+        "{stderr}"
+    );
+    let (_, stderr) = patwin(&["inspect", "--posture", "b"]);
+    assert!(!stderr.contains("warning"), "{stderr}");
+    // A URDF whose joint-1 effort limit is below the motor's 135.94 N m peak.
+    let dir = temp_dir("effort");
+    let robot = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robot");
+    for f in ["motors.json", "postures.json"] {
+        std::fs::copy(robot.join(f), dir.join(f)).unwrap();
+    }
+    let urdf = std::fs::read_to_string(robot.join("motoman_yr_upj3.urdf"))
+        .unwrap()
+        .replacen("effort=\"135.94\"", "effort=\"85\"", 1);
+    std::fs::write(dir.join("arm.urdf"), urdf).unwrap();
+    let (code, stderr) = patwin(&[
+        "inspect",
+        "--urdf",
+        &dir.join("arm.urdf").display().to_string(),
+    ]);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(
+        stderr.contains("joint_1_s: the URDF's effort limit 85 N m is below the motor's peak"),
+        "{stderr}"
+    );
+}

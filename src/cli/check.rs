@@ -20,6 +20,9 @@ pub fn run(args: CheckArgs) -> anyhow::Result<i32> {
                 for w in s.scenario.warnings() {
                     eprintln!("warning: {}: {w}", path.display());
                 }
+                for w in s.description.warnings() {
+                    eprintln!("warning: {}: robot: {w}", path.display());
+                }
                 eprintln!(
                     "ok: {} ({}, {} s)",
                     path.display(),

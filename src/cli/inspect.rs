@@ -72,6 +72,14 @@ pub fn run(args: InspectArgs) -> anyhow::Result<i32> {
         .map(|p| parse_posture(&desc, p))
         .transpose()?;
     let model = NominalModel::new(&desc).map_err(|e| anyhow::anyhow!("{e}"))?;
+    for w in desc.warnings() {
+        eprintln!("warning: {}: {w}", args.urdf.display());
+    }
+    if let Some(p) = &posture {
+        for w in desc.posture_warnings(&p.q) {
+            eprintln!("warning: --posture: {w}");
+        }
+    }
     let doc = report(&desc, &model, posture.as_ref());
     if args.json {
         let mut out = std::io::stdout().lock();

@@ -183,6 +183,43 @@ struct PosturesFile {
 }
 
 impl RobotDescription {
+    /// What is valid but inconsistent, one line per joint: a URDF effort limit below the
+    /// motor's peak link torque by more than the rounding of a stated value (0.5 %; the twin
+    /// limits the torque by the motor current, not by the URDF's effort, so such a URDF
+    /// understates what the arm can push).
+    pub fn warnings(&self) -> Vec<String> {
+        self.joints
+            .iter()
+            .filter(|j| j.effort > 0.0 && j.effort < 0.995 * j.motor.peak_torque())
+            .map(|j| {
+                format!(
+                    "{}: the URDF's effort limit {} N m is below the motor's peak link torque \
+                     {:.2} N m (Gr Kt Imax): the twin limits the torque by the current",
+                    j.name,
+                    j.effort,
+                    j.motor.peak_torque()
+                )
+            })
+            .collect()
+    }
+
+    /// Joints of `q` (rad, URDF order) outside their limits, one line each.
+    pub fn posture_warnings(&self, q: &[f64]) -> Vec<String> {
+        self.joints
+            .iter()
+            .zip(q)
+            .filter(|(j, q)| !(**q >= j.lower && **q <= j.upper))
+            .map(|(j, q)| {
+                format!(
+                    "{} = {q} rad ({:.1} deg) is outside its limits [{:.1}, {:.1}] deg",
+                    j.name,
+                    q.to_degrees(),
+                    j.lower.to_degrees(),
+                    j.upper.to_degrees()
+                )
+            })
+            .collect()
+    }
     /// Reads `urdf_path` and `motors.json` / `postures.json` from the same directory.
     pub fn load(urdf_path: impl AsRef<Path>) -> Result<Self, DescriptionError> {
         let urdf_path = urdf_path.as_ref();

@@ -79,6 +79,14 @@ fn assert_close(got: &DVector<f64>, want: &DVector<f64>, what: &str) {
     assert!(err < 1e-9, "{what}: relative error {err:e}");
 }
 
+/// The joint velocities after one step of the twin at rest with nothing applied: what the
+/// wrench tests subtract.
+fn unforced_step(desc: &RobotDescription) -> DVector<f64> {
+    let mut t = twin(desc);
+    t.step();
+    velocity(&t)
+}
+
 /// The operator grasps the tool link at a point 5-8 cm from its centre of mass; the hand
 /// (stiffness 75 N/mm, no damping) jumps 1 mm along a slanted direction in the first step, so
 /// the grasp pulls with 75 N. The joints must feel `Jᵀ(p) f` at the grasped point: today's code
@@ -90,11 +98,7 @@ fn a_grasp_off_the_centre_of_mass_gives_the_joints_jt_f() {
     let n = desc.dof();
     let a = response(&desc);
 
-    let reference = {
-        let mut t = twin(&desc);
-        t.step();
-        velocity(&t)
-    };
+    let reference = unforced_step(&desc);
 
     let mut t = twin(&desc);
     let tool = desc.tool();
@@ -156,11 +160,7 @@ fn motor_torques_and_external_wrenches_add_up() {
     let desc = load();
     let n = desc.dof();
     let a = response(&desc);
-    let reference = {
-        let mut t = twin(&desc);
-        t.step();
-        velocity(&t)
-    };
+    let reference = unforced_step(&desc);
 
     let motor = [30.0, -20.0, 12.0, 1.5, -1.0, 0.4];
     let fresh = twin(&desc);

@@ -96,8 +96,6 @@ pub struct Environment {
     monitors: Vec<(Monitor, bool)>,
     trip: Option<Trip>,
     forces: ContactForces,
-    /// Whether any arm link collider takes part in contact (none does today: see `build`).
-    links_enabled: bool,
 }
 
 impl Environment {
@@ -193,7 +191,6 @@ impl Environment {
             monitors,
             trip: None,
             forces: ContactForces::default(),
-            links_enabled: false,
         })
     }
 

@@ -267,12 +267,8 @@ impl Twin {
             if tau == 0.0 {
                 continue;
             }
-            let link = mb.link(i + 1).expect("one link per joint");
-            let parent = self.arm.bodies[i];
-            // The world axis of the joint: the parent's rotation times frame1's x axis
-            // (`GenericJoint::local_axis1` would add the anchor).
-            let axis = bodies[parent].position().rotation
-                * (link.joint().data.local_frame1.rotation * Vector::X);
+            let (parent, frame1) = wrench::joint_frame(bodies, &self.arm, mb, i);
+            let axis = parent.rotation * (frame1.rotation * Vector::X);
             // Slot i is link i + 1 (the child), slot i - 1 the parent link.
             self.wrenches.add_torque_at(i, axis * tau);
             if i > 0 {

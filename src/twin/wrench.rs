@@ -9,7 +9,7 @@
 use nalgebra::{Point3, Vector3};
 use rapier3d_f64::prelude::*;
 
-use crate::twin::{Twin, convert};
+use crate::twin::{ArmHandles, Twin, convert};
 
 impl Twin {
     /// World axis `a_j` and origin `o_j` of joint `j` (0-based) at the current state.
@@ -28,16 +28,9 @@ impl Twin {
             .expect("the arm's multibody exists")
     }
 
-    /// The parent's rotation times frame1's x axis (`GenericJoint::local_axis1` would add the
-    /// anchor), and frame1's origin in the world.
+    /// World axis and origin of joint `j` (see [`joint_frame`]).
     fn axis_and_origin(&self, mb: &Multibody, j: usize) -> (Vector, Vector) {
-        let frame1 = mb
-            .link(j + 1)
-            .expect("one link per joint")
-            .joint()
-            .data
-            .local_frame1;
-        let parent = self.world.bodies[self.arm.bodies[j]].position();
+        let (parent, frame1) = joint_frame(&self.world.bodies, &self.arm, mb, j);
         (
             parent.rotation * (frame1.rotation * Vector::X),
             parent.transform_point(frame1.translation),
@@ -67,23 +60,11 @@ impl Twin {
         moment: &Vector3<f64>,
         tau: &mut [f64],
     ) {
-        let mb = self
-            .world
-            .multibody_joints
-            .get_multibody(self.arm.multibody)
-            .expect("the arm's multibody exists");
+        let mb = self.multibody();
         let f = convert::vector(force);
         let m = convert::vector(moment);
         for (j, t) in tau.iter_mut().enumerate().take(link.min(self.dof())) {
-            let frame1 = mb
-                .link(j + 1)
-                .expect("one link per joint")
-                .joint()
-                .data
-                .local_frame1;
-            let parent = self.world.bodies[self.arm.bodies[j]].position();
-            let axis = parent.rotation * (frame1.rotation * Vector::X);
-            let origin = parent.transform_point(frame1.translation);
+            let (axis, origin) = self.axis_and_origin(mb, j);
             *t += axis.dot(m - origin.cross(f));
         }
     }
@@ -92,4 +73,22 @@ impl Twin {
     pub fn link_of_body(&self, body: RigidBodyHandle) -> Option<usize> {
         self.arm.bodies.iter().position(|&h| h == body)
     }
+}
+
+/// The world pose of joint `j`'s parent body and the joint's frame on it (`local_frame1`):
+/// the joint turns about that frame's x axis, `parent.rotation * (frame1.rotation * X)`
+/// (`GenericJoint::local_axis1` would add the anchor), through its origin.
+pub(super) fn joint_frame<'a>(
+    bodies: &'a RigidBodySet,
+    arm: &ArmHandles,
+    mb: &'a Multibody,
+    j: usize,
+) -> (&'a Pose, Pose) {
+    let frame1 = mb
+        .link(j + 1)
+        .expect("one link per joint")
+        .joint()
+        .data
+        .local_frame1;
+    (bodies[arm.bodies[j]].position(), frame1)
 }

@@ -38,7 +38,7 @@ fn bench(c: &mut Criterion) {
                 let x = j.step(&JointInput {
                     t,
                     theta,
-                    i_applied_prev: i_prev[k],
+                    i_ref_prev: i_prev[k],
                     tau_gravity: 1.0,
                     cmd: Commands {
                         theta_p: theta,

@@ -31,7 +31,7 @@ fn a_control_tick_allocates_nothing() {
                 let out = j.step(&JointInput {
                     t,
                     theta: 1e-3 * (t * 3.0 + k as f64).sin(),
-                    i_applied_prev: i_prev[k],
+                    i_ref_prev: i_prev[k],
                     tau_gravity: 1.0,
                     cmd: Commands {
                         theta_p: 1e-3,

@@ -130,7 +130,7 @@ fn a_held_joint_runs_without_pasfs_and_a_pa_control_cannot() {
         let input = |i_prev| patwin::control::JointInput {
             t,
             theta: 0.01 * (3.0 * t).sin() + 2e-6 * (k % 7) as f64,
-            i_applied_prev: i_prev,
+            i_ref_prev: i_prev,
             tau_gravity: 1.0,
             cmd: patwin::control::Commands {
                 theta_p: 0.02 * t.min(1.0),

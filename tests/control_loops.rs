@@ -212,7 +212,7 @@ fn simulate_until(
         let tick = jc.step(&JointInput {
             t,
             theta: plant.encoder(),
-            i_applied_prev: i_prev,
+            i_ref_prev: i_prev,
             tau_gravity: 0.0,
             cmd: cmd(t),
         });
@@ -851,7 +851,7 @@ fn switch_at_10_s_is_bumpless() {
             let x = jc.step(&JointInput {
                 t,
                 theta: plant.encoder(),
-                i_applied_prev: i_prev,
+                i_ref_prev: i_prev,
                 tau_gravity: 0.0,
                 cmd,
             });

@@ -19,7 +19,7 @@ fn ticks(startup: Startup, control: ControlType, n: usize) -> Vec<patwin::contro
             c.step(&JointInput {
                 t: k as f64 * p.ts,
                 theta: 0.3,
-                i_applied_prev: 0.2,
+                i_ref_prev: 0.2,
                 tau_gravity: 1.0,
                 cmd: Commands {
                     theta_p: 0.31,

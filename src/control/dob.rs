@@ -53,12 +53,13 @@ impl Dob {
     }
 
     /// One tick: acceleration reference `a_ref` (rad/s^2), measured velocity `v` (rad/s),
-    /// current applied during the previous tick `i_applied_prev` (A); returns the saturated
+    /// current reference of the previous tick `i_ref_prev` (A, the
+    /// controller's own saturated output: a real controller never sees the drive's current); returns the saturated
     /// current command (A).
     #[inline]
-    pub fn step(&mut self, a_ref: f64, v: f64, i_applied_prev: f64) -> f64 {
+    pub fn step(&mut self, a_ref: f64, v: f64, i_ref_prev: f64) -> f64 {
         let gjv = self.g * self.jn * v;
-        self.tau_dis = self.lpf.step(self.ktgr * i_applied_prev + gjv) - gjv;
+        self.tau_dis = self.lpf.step(self.ktgr * i_ref_prev + gjv) - gjv;
         self.current_for(a_ref)
     }
 

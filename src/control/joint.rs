@@ -1,5 +1,5 @@
-//! The per-joint pipeline a simulator calls once per tick: encoder angle, previous applied
-//! current and nominal gravity in; saturated current command and a record of every internal
+//! The per-joint pipeline a simulator calls once per tick: encoder angle, previous current
+//! reference and nominal gravity in; saturated current command and a record of every internal
 //! signal out.
 //!
 //! ```text
@@ -46,8 +46,10 @@ pub struct JointInput {
     pub t: f64,
     /// Measured (quantized) link angle θ (rad).
     pub theta: f64,
-    /// Current applied during the previous tick, after saturation (A).
-    pub i_applied_prev: f64,
+    /// The current reference this controller wrote at the previous tick, after its own
+    /// saturation (A): all a real controller knows of its current. The drive's delay, lag and
+    /// true limit are the twin's.
+    pub i_ref_prev: f64,
     /// Nominal gravity torque that holds the posture at this joint (N m).
     pub tau_gravity: f64,
     /// Commands.
@@ -250,7 +252,7 @@ impl JointControl {
             self.rho
         };
         let v = self.pd.step(x.theta);
-        let f = self.rtob.step(v, x.i_applied_prev, x.tau_gravity);
+        let f = self.rtob.step(v, x.i_ref_prev, x.tau_gravity);
         let ((v_p, v_a), (f_p, f_a), (th_p, th_a)) = match &mut self.seps {
             Some(seps) => {
                 let [sep_v, sep_f, sep_th] = &mut **seps;
@@ -326,7 +328,7 @@ impl JointControl {
         } else {
             eval(self.startup_law)
         };
-        let current = self.dob.step(a_ref, v, x.i_applied_prev);
+        let current = self.dob.step(a_ref, v, x.i_ref_prev);
         JointTick {
             current,
             a_ref,

@@ -73,12 +73,12 @@ impl Rtob {
         self.coulomb * (v / self.v_eps).tanh() + self.viscous * v
     }
 
-    /// One tick: velocity `v` (rad/s), current applied during the previous tick (A), nominal
+    /// One tick: velocity `v` (rad/s), current reference of the previous tick (A), nominal
     /// gravity torque `tau_grav` (N m, the torque that holds the posture); returns f̂ (N m).
     #[inline]
-    pub fn step(&mut self, v: f64, i_applied_prev: f64, tau_grav: f64) -> f64 {
+    pub fn step(&mut self, v: f64, i_ref_prev: f64, tau_grav: f64) -> f64 {
         let gjv = self.g * self.jn * v;
-        let u = self.ktgr * i_applied_prev + gjv - self.friction(v) - tau_grav;
+        let u = self.ktgr * i_ref_prev + gjv - self.friction(v) - tau_grav;
         self.f = self.lpf.step(u) - gjv;
         self.f
     }

@@ -188,12 +188,12 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
                 cmds_all[j] = cmds[kk];
             }
             ticks.clear();
-            let applied = &setup.twin.state().current;
             for j in 0..n {
+                // The controller knows its own last output, never the drive's current.
                 let input = JointInput {
                     t,
                     theta: theta[j],
-                    i_applied_prev: applied[j],
+                    i_ref_prev: currents[j],
                     tau_gravity: tau_g[j],
                     cmd: cmds_all[j],
                 };

@@ -182,8 +182,10 @@ pub fn build_arm(
     for (i, &dof) in dofs.iter().enumerate() {
         let p = &params.joints[i];
         mb.damping_mut()[dof] = p.viscous_friction;
-        mb.frictions_mut()[dof] = p.coulomb_friction;
-        mb.armature_mut()[dof] = p.armature;
+        // Dry friction at rest is the breakaway torque (the Coulomb level without a static
+        // peak); a flexible joint's rotor inertia is the rotor's, not the link's.
+        mb.frictions_mut()[dof] = p.breakaway_friction.max(p.coulomb_friction);
+        mb.armature_mut()[dof] = if p.flex.is_some() { 0.0 } else { p.armature };
     }
     let mut disp = vec![0.0; mb.ndofs()];
     for (i, &dof) in dofs.iter().enumerate() {

@@ -1,6 +1,9 @@
 //! The twin: the arm's truth. A rapier multibody built from the URDF, driven by geared motors
 //! through current commands, with viscous and Coulomb joint friction, reflected rotor inertia,
-//! joint limits and quantized encoders.
+//! joint limits and quantized encoders, and the non-idealities of a real arm when its
+//! parameters ask for them: a delayed, lagging current drive ([`actuator`]), a static friction
+//! peak ([`friction`]), flexible gears with the encoder on the rotor ([`flex`]) and truncating
+//! encoders ([`encoder`]).
 //!
 //! The twin knows nothing of controllers: it takes currents and gives sensed angles. Its true
 //! parameters ([`TwinParams`]) are kept apart from the controller's nominal ones.
@@ -22,10 +25,13 @@
 //! with one iteration (about 0.75 of a step's travel), 8e-8 rad with four; both then rest on it
 //! within 1e-7 rad.
 
+pub mod actuator;
 pub mod build;
 pub mod convert;
 pub mod encoder;
+pub mod flex;
 pub mod forces;
+pub mod friction;
 pub mod motor;
 pub mod params;
 pub mod state;
@@ -34,8 +40,11 @@ pub mod wrench;
 use nalgebra::{Isometry3, Point3, Vector3};
 use rapier3d_f64::prelude::*;
 
+pub use actuator::{Actuator, ActuatorParams, AmplifierLag};
 pub use build::ArmHandles;
-pub use encoder::Encoder;
+pub use encoder::{Encoder, Quantization};
+pub use flex::{FlexParams, FlexibleJoint};
+pub use friction::DryFriction;
 pub use forces::BodyWrenches;
 pub use motor::Motor;
 pub use params::{DEFAULT_TS, JointParams, TwinParams};
@@ -61,8 +70,11 @@ pub struct JointState {
     pub velocity: Vec<f64>,
     /// Currents that flowed during the last step, after saturation (A).
     pub current: Vec<f64>,
-    /// Motor torques at the link during the last step, Gr·Kt·I (N m).
+    /// Motor torques at the link during the last step, Gr·Kt·I (N m). At a flexible joint
+    /// this drives the rotor; the link meets the gear's spring torque.
     pub torque: Vec<f64>,
+    /// Rotor angles, link side (rad): equal to `position` at a rigid joint.
+    pub rotor_position: Vec<f64>,
 }
 
 /// The simulated arm in its physics world.
@@ -71,6 +83,14 @@ pub struct Twin {
     arm: ArmHandles,
     params: TwinParams,
     encoders: Vec<Encoder>,
+    actuators: Vec<Actuator>,
+    /// Dry friction per joint; the joints in `stribeck` get their bound set every step.
+    friction: Vec<DryFriction>,
+    stribeck: Vec<usize>,
+    /// The rotor of each flexible joint (`None`: a rigid gear).
+    flex: Vec<Option<FlexibleJoint>>,
+    /// Spring torques of the coming step at the flexible joints (N m).
+    spring_torque: Vec<f64>,
     state: JointState,
     measured: Vec<f64>,
     /// Joint limits (rad) and whether rapier's limit constraint is on (see `update_limits`).
@@ -120,6 +140,14 @@ impl Twin {
         if params.solver_iterations == 0 {
             return Err(invalid("twin.solver_iterations", "must be >= 1".into()));
         }
+        if let Some(f) = params.actuator.amplifier_bandwidth_hz
+            && !(f > 0.0 && f.is_finite())
+        {
+            return Err(invalid(
+                "realism.amplifier_bandwidth_hz",
+                format!("{f} Hz must be a positive number"),
+            ));
+        }
         for (j, p) in desc.joints.iter().zip(&params.joints) {
             let ok = p.motor.gear_ratio > 0.0
                 && p.motor.torque_constant > 0.0
@@ -132,6 +160,36 @@ impl Twin {
                 return Err(invalid(
                     &format!("twin.{}", j.name),
                     "motor and friction parameters must be positive".into(),
+                ));
+            }
+            if !(p.breakaway_friction >= p.coulomb_friction
+                && p.breakaway_friction.is_finite()
+                && p.stribeck_velocity >= 0.0
+                && p.stribeck_velocity.is_finite())
+            {
+                return Err(invalid(
+                    &format!("realism.friction ({})", j.name),
+                    format!(
+                        "breakaway {} N m must be >= Coulomb {} N m and the Stribeck velocity \
+                         {} rad/s >= 0",
+                        p.breakaway_friction, p.coulomb_friction, p.stribeck_velocity
+                    ),
+                ));
+            }
+            if let Some(f) = p.flex
+                && !(f.stiffness > 0.0
+                    && f.stiffness.is_finite()
+                    && f.damping >= 0.0
+                    && f.damping.is_finite()
+                    && p.armature > 0.0)
+            {
+                return Err(invalid(
+                    &format!("realism.flexibility ({})", j.name),
+                    format!(
+                        "stiffness {} N m/rad must be > 0, damping {} N m s/rad >= 0, and the \
+                         joint needs a rotor inertia (armature {} kg m²)",
+                        f.stiffness, f.damping, p.armature
+                    ),
                 ));
             }
         }
@@ -160,18 +218,49 @@ impl Twin {
         let encoders = params
             .joints
             .iter()
-            .map(|p| Encoder::new(p.encoder_counts, p.motor.gear_ratio))
+            .zip(q0)
+            .map(|(p, &q)| {
+                Encoder::new(p.encoder_counts, p.motor.gear_ratio)
+                    .with_quantization(p.quantization, q)
+            })
+            .collect();
+        let actuators = params
+            .joints
+            .iter()
+            .map(|p| Actuator::new(p.motor, &params.actuator, params.ts))
+            .collect();
+        let friction: Vec<DryFriction> = params
+            .joints
+            .iter()
+            .map(|p| DryFriction {
+                coulomb: p.coulomb_friction,
+                breakaway: p.breakaway_friction,
+                stribeck_velocity: p.stribeck_velocity,
+            })
+            .collect();
+        let stribeck = (0..n).filter(|&i| friction[i].has_static_peak()).collect();
+        let flex = params
+            .joints
+            .iter()
+            .zip(q0)
+            .map(|(p, &q)| p.flex.map(|f| FlexibleJoint::new(f, p.armature, q)))
             .collect();
         let mut twin = Self {
             world,
             arm,
             params,
             encoders,
+            actuators,
+            friction,
+            stribeck,
+            flex,
+            spring_torque: vec![0.0; n],
             state: JointState {
                 position: q0.to_vec(),
                 velocity: vec![0.0; n],
                 current: vec![0.0; n],
                 torque: vec![0.0; n],
+                rotor_position: q0.to_vec(),
             },
             measured: vec![0.0; n],
             limits: desc.joints.iter().map(|j| [j.lower, j.upper]).collect(),
@@ -206,14 +295,15 @@ impl Twin {
         self.steps
     }
 
-    /// Sets the current commands (A) for the next step; each is saturated at its limit (and
-    /// zero after a protective stop).
+    /// Sets the current commands (A) of this tick. Call it once per step: each command enters
+    /// its joint's actuator chain (delay, amplifier lag, saturation at the limit), and what
+    /// flows during the coming step is the chain's output (zero after a protective stop).
     pub fn set_currents(&mut self, commands: &[f64]) {
         for (i, &c) in commands.iter().enumerate().take(self.dof()) {
-            let motor = &self.params.joints[i].motor;
-            let i_applied = if self.stopped { 0.0 } else { motor.saturate(c) };
+            let actuator = &mut self.actuators[i];
+            let i_applied = if self.stopped { 0.0 } else { actuator.step(c) };
             self.state.current[i] = i_applied;
-            self.state.torque[i] = motor.torque(i_applied);
+            self.state.torque[i] = actuator.motor().torque(i_applied);
         }
     }
 
@@ -221,12 +311,35 @@ impl Twin {
     /// since the last step (which it then clears).
     pub fn step(&mut self) {
         self.add_motor_torques();
+        self.set_friction_limits();
         self.wrenches.apply(&mut self.world.bodies);
+        let (q, qd) = (&self.state.position, &self.state.velocity);
+        for (i, f) in self.flex.iter_mut().enumerate() {
+            if let Some(f) = f {
+                f.step(self.state.torque[i], q[i], qd[i], self.params.ts);
+            }
+        }
         self.world.step();
         self.time = (self.steps + 1) as f64 * self.params.ts;
         self.steps += 1;
         self.read_state();
         self.update_limits();
+    }
+
+    /// Sets the dry-friction bound of each joint with a static peak from its velocity at the
+    /// step's start (see [`friction`]).
+    fn set_friction_limits(&mut self) {
+        if self.stribeck.is_empty() || self.stopped {
+            return;
+        }
+        let mb = self
+            .world
+            .multibody_joints
+            .get_multibody_mut(self.arm.multibody)
+            .expect("the arm's multibody exists");
+        for &i in &self.stribeck {
+            mb.frictions_mut()[self.arm.dofs[i]] = self.friction[i].limit(self.state.velocity[i]);
+        }
     }
 
     /// Turns each joint's limit constraint on only near its limits.
@@ -254,16 +367,28 @@ impl Twin {
         }
     }
 
-    /// Adds the motor torques to the links' wrenches: `+τ·axis` on the child, `-τ·axis` on the
-    /// parent (none on the fixed base).
+    /// Adds the joint torques to the links' wrenches: `+τ·axis` on the child, `-τ·axis` on the
+    /// parent (none on the fixed base). τ is the motor's torque at a rigid joint and the gear's
+    /// spring torque at a flexible one (computed from the step's start).
     fn add_motor_torques(&mut self) {
+        for (i, f) in self.flex.iter().enumerate() {
+            if let Some(f) = f {
+                self.spring_torque[i] =
+                    f.spring_torque(self.state.position[i], self.state.velocity[i]);
+            }
+        }
         let bodies = &self.world.bodies;
         let mb = self
             .world
             .multibody_joints
             .get_multibody(self.arm.multibody)
             .expect("the arm's multibody exists");
-        for (i, &tau) in self.state.torque.iter().enumerate() {
+        for (i, &motor_tau) in self.state.torque.iter().enumerate() {
+            let tau = if self.flex[i].is_some() {
+                self.spring_torque[i]
+            } else {
+                motor_tau
+            };
             if tau == 0.0 {
                 continue;
             }
@@ -322,11 +447,17 @@ impl Twin {
             // Revolute joints turn about their frame's x axis: angular coordinate 0 (index 3).
             self.state.position[i] = link.joint().coords()[3];
             self.state.velocity[i] = v[self.arm.dofs[i]];
-            self.measured[i] = self.encoders[i].measure(self.state.position[i]);
+            // The encoder sits on the motor shaft: it reads the rotor.
+            self.state.rotor_position[i] = match &self.flex[i] {
+                Some(f) => f.angle,
+                None => self.state.position[i],
+            };
+            self.measured[i] = self.encoders[i].measure(self.state.rotor_position[i]);
         }
     }
 
-    /// The encoder readings: link angles quantized to whole counts (rad).
+    /// The encoder readings: rotor angles (link side) quantized to whole counts (rad); at a
+    /// rigid joint, the link angle.
     pub fn measured_positions(&self) -> &[f64] {
         &self.measured
     }
@@ -339,6 +470,11 @@ impl Twin {
     /// The encoders (their resolution per joint).
     pub fn encoders(&self) -> &[Encoder] {
         &self.encoders
+    }
+
+    /// The rotors of the flexible joints (`None` at a rigid joint).
+    pub fn flexible_joints(&self) -> &[Option<FlexibleJoint>] {
+        &self.flex
     }
 
     /// World pose of link `i` (0 = base).
@@ -372,9 +508,12 @@ impl Twin {
     }
 
     /// Protective stop: currents to zero from now on and the holding brakes on. A brake is
-    /// modelled as dry joint friction equal to the motor's peak link torque Gr·Kt·I_max.
+    /// modelled as dry joint friction equal to the motor's peak link torque Gr·Kt·I_max (and
+    /// the rotor of a flexible joint held where it is).
     pub fn protective_stop(&mut self) {
         self.stopped = true;
+        self.actuators.iter_mut().for_each(Actuator::cut);
+        self.flex.iter_mut().flatten().for_each(|f| f.braked = true);
         self.set_currents(&vec![0.0; self.dof()]);
         let mb = self
             .world

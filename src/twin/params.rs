@@ -4,6 +4,9 @@
 //! so that the controller's nominal model, which lives elsewhere, is wrong by a known amount.
 
 use crate::robot::description::RobotDescription;
+use crate::twin::actuator::ActuatorParams;
+use crate::twin::encoder::Quantization;
+use crate::twin::flex::FlexParams;
 use crate::twin::motor::Motor;
 
 /// True parameters of one joint.
@@ -14,10 +17,19 @@ pub struct JointParams {
     pub armature: f64,
     /// Viscous friction b (N m s/rad).
     pub viscous_friction: f64,
-    /// Coulomb (dry) friction Fc (N m): the largest torque friction can resist with.
+    /// Coulomb (dry) friction Fc (N m): what friction resists with while sliding.
     pub coulomb_friction: f64,
+    /// Breakaway torque Fs ≥ Fc (N m): what dry friction resists with at rest (the static
+    /// peak; equal to Fc for plain Coulomb friction).
+    pub breakaway_friction: f64,
+    /// Stribeck velocity vs (rad/s) over which the static peak fades to Fc.
+    pub stribeck_velocity: f64,
     /// Encoder counts per motor revolution.
     pub encoder_counts: u32,
+    /// How the encoder counts.
+    pub quantization: Quantization,
+    /// The gear's torsional stiffness and damping; `None`: a rigid gear.
+    pub flex: Option<FlexParams>,
 }
 
 /// True parameters of the whole twin.
@@ -29,6 +41,8 @@ pub struct TwinParams {
     pub solver_iterations: usize,
     /// Gravity along world z (m/s², negative is down).
     pub gravity_z: f64,
+    /// Delay and amplifier between the controller's current and the motor (every joint).
+    pub actuator: ActuatorParams,
     pub joints: Vec<JointParams>,
 }
 
@@ -42,6 +56,7 @@ impl TwinParams {
             ts: DEFAULT_TS,
             solver_iterations: 1,
             gravity_z: -9.81,
+            actuator: ActuatorParams::IDEAL,
             joints: desc
                 .joints
                 .iter()
@@ -50,7 +65,11 @@ impl TwinParams {
                     armature: j.motor.armature(),
                     viscous_friction: j.viscous_friction,
                     coulomb_friction: j.coulomb_friction,
+                    breakaway_friction: j.coulomb_friction,
+                    stribeck_velocity: 0.0,
                     encoder_counts: j.motor.encoder_counts,
+                    quantization: Quantization::Nearest,
+                    flex: None,
                 })
                 .collect(),
         }
@@ -61,6 +80,7 @@ impl TwinParams {
         for j in &mut self.joints {
             j.viscous_friction = 0.0;
             j.coulomb_friction = 0.0;
+            j.breakaway_friction = 0.0;
         }
         self
     }

@@ -7,7 +7,8 @@ impl Twin {
     /// Sets the true joint angles `q` (rad) and velocities `qd` (rad/s), link side, through the
     /// multibody's generalized coordinates and velocities, then runs the forward kinematics,
     /// moves the link bodies (poses and velocities) and reads the state back, as a step would.
-    /// The currents, time and step count are unchanged; the encoders read the new angles.
+    /// The currents, time and step count are unchanged; the encoders read the new angles (a
+    /// flexible joint's rotor moves with its link, the spring relaxed).
     ///
     /// An error (nothing changed) if a slice has the wrong length, a value is not finite or an
     /// angle is outside its joint's limits.
@@ -57,6 +58,13 @@ impl Twin {
         }
         mb.forward_kinematics(&world.bodies, true);
         mb.update_rigid_bodies(&mut world.bodies, true);
+        // A flexible joint's rotor moves with its link, the spring relaxed.
+        for (i, f) in self.flex.iter_mut().enumerate() {
+            if let Some(f) = f {
+                f.angle = q[i];
+                f.velocity = qd[i];
+            }
+        }
         self.read_state();
         self.update_limits();
         Ok(())

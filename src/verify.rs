@@ -36,6 +36,8 @@ pub struct VerifyOptions {
     pub duration_s: Option<f64>,
     /// Record each run as `<dir>/<name>.mcap`; `None` records nothing.
     pub record_dir: Option<PathBuf>,
+    /// Run under this realism profile instead of each scenario's block.
+    pub realism: Option<crate::scenario::Profile>,
     /// Set (e.g. by a Ctrl-C handler) to stop every run; each ends as interrupted.
     pub interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
@@ -144,6 +146,9 @@ fn run_one(path: &Path, opts: &VerifyOptions) -> ExperimentResult {
     };
     if let Some(d) = opts.duration_s {
         scenario.shift_events(scenario.duration_s - d);
+    }
+    if let Some(p) = opts.realism {
+        scenario.realism = crate::scenario::RealismSpec::profile(p);
     }
     let out = opts
         .record_dir

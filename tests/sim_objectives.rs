@@ -32,6 +32,7 @@ fn evaluator(s: &Spec) -> Evaluator {
         arc_radius: None,
         threshold: 0.05,
         bounds: &s.bounds,
+        torque_constant_error: &[],
     })
     .unwrap()
 }

@@ -17,11 +17,15 @@ pub struct BenchArgs {
     /// One JSON document on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Run under this realism profile (ideal, realistic) instead of the scenario's `realism`
+    /// block.
+    #[arg(long, value_name = "PROFILE")]
+    pub realism: Option<crate::scenario::Profile>,
 }
 
 pub fn run(args: BenchArgs) -> anyhow::Result<i32> {
     super::run::check_seconds("--seconds", Some(args.seconds))?;
-    let setup = Setup::from_file(&args.scenario, Some(args.seconds))?;
+    let setup = Setup::from_file_as(&args.scenario, Some(args.seconds), args.realism)?;
     let out = std::env::temp_dir().join(format!("patwin-bench-{}.mcap", std::process::id()));
     let summary = sim::run(
         setup,

@@ -30,6 +30,10 @@ pub struct RunArgs {
     /// Print the summary as one JSON document on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Run under this realism profile (ideal, realistic) instead of the scenario's `realism`
+    /// block.
+    #[arg(long, value_name = "PROFILE")]
+    pub realism: Option<crate::scenario::Profile>,
     /// No progress bar and no table.
     #[arg(long)]
     pub quiet: bool,
@@ -91,7 +95,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
     if let Some(summary) = &args.summary {
         check_output_dir("--summary", summary)?;
     }
-    let setup = Setup::from_file(&args.scenario, args.duration)?;
+    let setup = Setup::from_file_as(&args.scenario, args.duration, args.realism)?;
     if !args.quiet {
         for w in setup.scenario.warnings() {
             eprintln!("warning: {}: {w}", args.scenario.display());

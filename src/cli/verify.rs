@@ -28,6 +28,10 @@ pub struct VerifyArgs {
     /// Print the report as JSON on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Run every experiment under this realism profile (ideal, realistic) instead of its
+    /// scenario's `realism` block.
+    #[arg(long, value_name = "PROFILE")]
+    pub realism: Option<crate::scenario::Profile>,
 }
 
 /// Exit 0 when every experiment passes, 2 when one fails, 1 on an error, 130 on Ctrl-C (the
@@ -47,6 +51,7 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<i32> {
     opts.jobs = args.jobs;
     opts.duration_s = args.duration;
     opts.record_dir = args.record.clone();
+    opts.realism = args.realism;
     opts.interrupt = Some(super::run::interrupt_flag());
     let report = verify(&opts);
     let json = serde_json::to_string_pretty(&report)?;

@@ -80,6 +80,10 @@ pub struct MotorData {
     pub current_limit: f64,
     /// Encoder counts per motor revolution.
     pub encoder_counts: u32,
+    /// The gear's torsional stiffness (N m/rad) and damping (N m s/rad), link side, where the
+    /// robot files give them (the `realistic` profile's flexible joints).
+    pub gear_stiffness: Option<f64>,
+    pub gear_damping: Option<f64>,
 }
 
 impl MotorData {
@@ -168,6 +172,10 @@ struct MotorEntry {
     rotor_inertia: f64,
     current_limit: f64,
     encoder_counts: u32,
+    #[serde(default)]
+    gear_stiffness_n_m_per_rad: Option<f64>,
+    #[serde(default)]
+    gear_damping_n_m_s_per_rad: Option<f64>,
     #[serde(default, rename = "$comment")]
     _comment: Option<serde_json::Value>,
 }
@@ -389,6 +397,8 @@ impl RobotDescription {
                 rotor_inertia: m.rotor_inertia,
                 current_limit: m.current_limit,
                 encoder_counts: m.encoder_counts,
+                gear_stiffness: m.gear_stiffness_n_m_per_rad,
+                gear_damping: m.gear_damping_n_m_s_per_rad,
             };
             if !(motor.torque_constant > 0.0
                 && motor.rotor_inertia >= 0.0
@@ -399,6 +409,16 @@ impl RobotDescription {
                     file: motors.0.to_path_buf(),
                     element: format!("motors.{}", j.name),
                     reason: "torque_constant, current_limit and encoder_counts must be > 0, rotor_inertia >= 0".into(),
+                });
+            }
+            let gear_ok = motor.gear_stiffness.is_none_or(|k| k > 0.0 && k.is_finite())
+                && motor.gear_damping.is_none_or(|c| c >= 0.0 && c.is_finite())
+                && (motor.gear_damping.is_none() || motor.gear_stiffness.is_some());
+            if !gear_ok {
+                return Err(DescriptionError::Invalid {
+                    file: motors.0.to_path_buf(),
+                    element: format!("motors.{}", j.name),
+                    reason: "gear_stiffness_n_m_per_rad must be > 0 and gear_damping_n_m_s_per_rad >= 0 (damping only with a stiffness)".into(),
                 });
             }
             let child = &urdf.links[link_index(&j.child.link).unwrap()];

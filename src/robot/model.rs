@@ -275,6 +275,11 @@ impl NominalModel {
         }
     }
 
+    /// The mass of link `i` (kg; 0 is the base).
+    pub fn link_mass(&self, i: usize) -> f64 {
+        self.links[i].mass
+    }
+
     /// Sets the mass of link `i` (kg), scaling its inertia tensor by the same ratio (a zero
     /// mass zeroes the tensor).
     pub fn set_link_mass(&mut self, i: usize, mass: f64) {

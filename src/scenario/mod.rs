@@ -2,6 +2,7 @@
 //! the controllers, the environment and the commands from them.
 
 pub mod commands;
+pub mod realism;
 pub mod setup;
 pub mod spec;
 pub mod wave;
@@ -9,6 +10,7 @@ pub mod wave;
 use std::path::{Path, PathBuf};
 
 pub use commands::{CommandError, CommandGenerator};
+pub use realism::{Profile, Realism, RealismSpec};
 pub use setup::Setup;
 pub use spec::Scenario;
 

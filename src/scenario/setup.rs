@@ -9,8 +9,8 @@ use crate::robot::description::RobotDescription;
 use crate::robot::model::NominalModel;
 use crate::scenario::commands::CommandGenerator;
 use crate::scenario::spec::Scenario;
-use crate::scenario::{ScenarioError, load};
-use crate::twin::{Twin, TwinParams};
+use crate::scenario::{Profile, Realism, RealismSpec, ScenarioError, load};
+use crate::twin::{ActuatorParams, FlexParams, Twin, TwinParams};
 
 /// Table III's nominal inertias of the position column for joints 1-3 (kg m²).
 const TABLE_III_POSITION_JN: [f64; 3] = [7.3, 0.86, 0.008];
@@ -35,12 +35,28 @@ pub struct Setup {
     pub q0: Vec<f64>,
     /// Simulated duration (s).
     pub duration_s: f64,
+    /// The realism block, resolved: what the twin and the nominal model were built with.
+    pub realism: Realism,
 }
 
 impl Setup {
     /// Reads and builds `path`; `duration` overrides the scenario's duration.
     pub fn from_file(path: &Path, duration: Option<f64>) -> Result<Self, ScenarioError> {
-        let scenario = load(path)?;
+        Self::from_file_as(path, duration, None)
+    }
+
+    /// Reads and builds `path`; `duration` overrides the scenario's duration and `realism`
+    /// replaces its whole `realism` block by the bare profile (its overrides dropped: `ideal`
+    /// is then exactly the paper's ideal arm).
+    pub fn from_file_as(
+        path: &Path,
+        duration: Option<f64>,
+        realism: Option<Profile>,
+    ) -> Result<Self, ScenarioError> {
+        let mut scenario = load(path)?;
+        if let Some(p) = realism {
+            scenario.realism = RealismSpec::profile(p);
+        }
         Self::build(scenario, path, duration)
     }
 
@@ -78,10 +94,32 @@ impl Setup {
             .to_vec();
         let names: Vec<String> = description.joints.iter().map(|j| j.name.clone()).collect();
 
+        let realism = s
+            .realism
+            .resolve(n)
+            .map_err(|(field, reason)| err(&field, reason))?
+            .with_gears(description.joints.iter().map(|j| {
+                j.motor
+                    .gear_stiffness
+                    .map(|k| (k, j.motor.gear_damping.unwrap_or(0.0)))
+            }));
+
+        // Link-side inertia of each joint at the initial posture, without the rotor (the
+        // robot files' values: the check of a flexible gear's stiffness below).
+        let nominal_diag_links: Vec<f64> = model
+            .mass_matrix_diagonal(&q0)
+            .iter()
+            .enumerate()
+            .map(|(i, d)| d - model.armature(i))
+            .collect();
         // The twin's truth.
         let mut params = TwinParams::from_description(&description);
         params.ts = s.ts_s;
         params.solver_iterations = s.twin.solver_iterations;
+        params.actuator = ActuatorParams {
+            delay_ticks: realism.delay_ticks,
+            amplifier_bandwidth_hz: realism.amplifier_bandwidth_hz,
+        };
         for (field, v) in [
             ("twin.torque_constant_scale", s.twin.torque_constant_scale),
             ("twin.friction_scale", s.twin.friction_scale),
@@ -90,10 +128,32 @@ impl Setup {
                 return Err(err(field, format!("{v} must be > 0")));
             }
         }
-        for j in &mut params.joints {
+        for (i, j) in params.joints.iter_mut().enumerate() {
             j.motor.torque_constant *= s.twin.torque_constant_scale;
             j.viscous_friction *= s.twin.friction_scale;
             j.coulomb_friction *= s.twin.friction_scale;
+            j.breakaway_friction = j.coulomb_friction * realism.breakaway_ratio;
+            j.stribeck_velocity = realism.stribeck_velocity;
+            j.quantization = realism.quantization;
+            j.flex = realism.flexibility[i].map(|(stiffness, damping)| FlexParams {
+                stiffness,
+                damping,
+            });
+            if let Some(f) = j.flex {
+                // The link side meets the spring explicitly: keep ts·√(k/J_l) small.
+                let jl = nominal_diag_links[i];
+                let x = s.ts_s * (f.stiffness / jl).sqrt();
+                if x > 0.5 {
+                    return Err(err(
+                        &format!("realism.flexibility.stiffness_n_m_per_rad[{i}]"),
+                        format!(
+                            "{} N m/rad on a link of {jl:.3e} kg m² gives ts·√(k/J) = {x:.2}: \
+                             at most 0.5 is integrated accurately",
+                            f.stiffness
+                        ),
+                    ));
+                }
+            }
         }
         let mut twin = Twin::new(&description, params, &q0).map_err(|e| match e {
             crate::twin::TwinError::Invalid { field, reason } => err(&field, reason),
@@ -109,6 +169,9 @@ impl Setup {
             }
         }
         model.scale_masses(s.nominal.mass_scale);
+        for (i, e) in realism.mass_error.iter().enumerate() {
+            model.set_link_mass(i + 1, model.link_mass(i + 1) * (1.0 + e));
+        }
 
         let c = &s.control;
         if c.joints.is_empty() {
@@ -158,7 +221,7 @@ impl Setup {
             per_joint("dv", &g.dv, false)?,
             per_joint("kv", &g.kv, false)?,
         );
-        let ktn = match &s.nominal.ktn {
+        let ktn: Vec<f64> = match &s.nominal.ktn {
             None => controlled
                 .iter()
                 .map(|&j| description.joints[j].motor.torque_constant)
@@ -184,15 +247,17 @@ impl Setup {
                 .map(|j| TABLE_III_POSITION_JN.get(j).copied().unwrap_or(diag[j]))
                 .collect(),
         };
+        // The model errors of the realism block, on top of the nominal values above.
         let nominal_joint = |j: usize, jn: f64, ktn: f64| {
             let d = &description.joints[j];
+            let friction = s.nominal.friction_scale * (1.0 + realism.friction_error[j]);
             NominalJoint {
-                jn,
-                ktn,
+                jn: jn * (1.0 + realism.inertia_error[j]),
+                ktn: ktn * (1.0 + realism.torque_constant_error[j]),
                 gear_ratio: d.motor.gear_ratio,
                 current_limit: d.motor.current_limit,
-                coulomb: d.coulomb_friction * s.nominal.friction_scale,
-                viscous: d.viscous_friction * s.nominal.friction_scale,
+                coulomb: d.coulomb_friction * friction,
+                viscous: d.viscous_friction * friction,
                 v_eps: crate::control::rtob::DEFAULT_V_EPS,
             }
         };
@@ -359,6 +424,7 @@ impl Setup {
             environment,
             q0,
             duration_s,
+            realism,
         })
     }
 }

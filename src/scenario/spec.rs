@@ -38,6 +38,10 @@ pub struct Scenario {
     pub operator: Option<OperatorParams>,
     #[serde(default)]
     pub safety: SafetyParams,
+    /// How real the twin is (delay, amplifier, static friction, flexible gears, encoders) and
+    /// how wrong the controller's model: a profile and overrides.
+    #[serde(default)]
+    pub realism: crate::scenario::realism::RealismSpec,
     /// Deliberate differences of the twin's truth from the robot files.
     #[serde(default)]
     pub twin: TwinSpec,

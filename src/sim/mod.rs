@@ -119,6 +119,11 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
         arc_radius: setup.commands.arc_radius(),
         threshold: s.verdict.threshold,
         bounds: &bounds,
+        torque_constant_error: &setup
+            .controlled
+            .iter()
+            .map(|&j| setup.realism.torque_constant_error[j])
+            .collect::<Vec<_>>(),
     })
     .ok();
     let mut truth = TruthObserver::new(pasf, ts, m).ok();

@@ -268,11 +268,14 @@ struct Acc {
     /// The command's reference and the fallback for a command that holds still.
     ref_sq: f64,
     alt_sq: f64,
+    /// The graded signal itself (the force, for the torque-constant bound).
+    sig_sq: f64,
 }
 
 impl Acc {
-    fn add(&mut self, e: f64, r: f64, alt: f64) {
+    fn add(&mut self, e: f64, r: f64, alt: f64, sig: f64) {
         self.n += 1;
+        self.sig_sq += sig * sig;
         self.sum_sq += e * e;
         self.max = self.max.max(e.abs());
         self.ref_sq += r * r;
@@ -395,6 +398,10 @@ pub struct EvaluatorSpec<'a> {
     pub threshold: f64,
     /// ... unless one of these bounds is for it.
     pub bounds: &'a [Bound],
+    /// Relative error of the controller's torque constant per controlled joint, Ktn/Kt − 1
+    /// (empty: none). The RTOB reads the motor torque through Ktn, so a force it holds exactly
+    /// is off by about this fraction of itself: force objectives get that much more room.
+    pub torque_constant_error: &'a [f64],
 }
 
 /// Accumulates the objectives tick by tick (no allocation per tick).
@@ -408,6 +415,7 @@ pub struct Evaluator {
     ts: f64,
     threshold: f64,
     bounds: Vec<Bound>,
+    torque_constant_error: Vec<f64>,
     steady_from: f64,
     last_t: f64,
     /// Which windows take the current tick (scratch, one per window).
@@ -476,6 +484,7 @@ impl Evaluator {
             ts: spec.ts,
             threshold: spec.threshold,
             bounds: spec.bounds.to_vec(),
+            torque_constant_error: spec.torque_constant_error.to_vec(),
             steady_from: spec.steady_from,
             last_t: f64::NEG_INFINITY,
             active: vec![false; windows.len()],
@@ -550,7 +559,7 @@ impl Evaluator {
                     .zip(&self.active)
                     .filter(|(_, a)| **a)
                 {
-                    acc.add(e, r, alt);
+                    acc.add(e, r, alt, f);
                 }
             }
         }
@@ -586,7 +595,7 @@ impl Evaluator {
                     tr.part.name(),
                     tr.kind.name()
                 );
-                let (threshold, why) = self
+                let (mut threshold, mut why) = self
                     .bounds
                     .iter()
                     .find(|b| {
@@ -595,6 +604,30 @@ impl Evaluator {
                     })
                     .map(|b| (b.relative, Some(b.why.clone())))
                     .unwrap_or((self.threshold, None));
+                let delta = self
+                    .torque_constant_error
+                    .get(tr.joint)
+                    .copied()
+                    .unwrap_or(0.0);
+                if force && delta != 0.0 && truth.reference_rms > ZERO_REFERENCE {
+                    let acc = &tr.sources[0].windows[w];
+                    let f_rms = (acc.sig_sq / acc.n.max(1) as f64).sqrt();
+                    let room = delta.abs() * f_rms / truth.reference_rms;
+                    let base = threshold;
+                    threshold = (base * base + room * room).sqrt();
+                    why = Some(format!(
+                        "{}the controller's torque constant is {:+.1} % off the truth: the RTOB \
+                         reads the force it holds {:.1} % off (of {:.3} N m RMS, {:.1} % of the \
+                         reference), which no estimate can see; limit = √({:.1} %² + {:.1} %²)",
+                        why.map(|w| format!("{w}; ")).unwrap_or_default(),
+                        100.0 * delta,
+                        100.0 * delta.abs(),
+                        f_rms,
+                        100.0 * room,
+                        100.0 * base,
+                        100.0 * room
+                    ));
+                }
                 let graded_s = tr.sources[0].windows[w].n as f64 * self.ts;
                 let verdict = match (reference, truth.relative_rms_error) {
                     _ if graded_s < MIN_WINDOW_S => Verdict::Ungraded,

@@ -1,0 +1,327 @@
+//! The scenario's `realism` block: how far the twin is from the ideal arm of the paper's
+//! transfer functions, and how wrong the controller's nominal model is.
+//!
+//! A named profile gives every value; the block's other fields override the profile's one by
+//! one. `ideal` is the twin as the paper's analysis sees it (no delay, an ideal current source,
+//! Coulomb friction, rigid gears, rounding encoders, the nominal model equal to the truth);
+//! `realistic` is the YR-UPJ3 as it plausibly is (values and sources in `robot/README.md`).
+
+use serde::{Deserialize, Serialize};
+
+use crate::twin::Quantization;
+
+/// A named set of realism values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Profile {
+    /// The paper's ideal arm: today's twin, bit-identical.
+    #[default]
+    Ideal,
+    /// A real arm: delay, amplifier lag, static friction, truncating encoders, model error.
+    Realistic,
+}
+
+impl std::fmt::Display for Profile {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Profile::Ideal => "ideal",
+            Profile::Realistic => "realistic",
+        })
+    }
+}
+
+impl std::str::FromStr for Profile {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "ideal" => Ok(Profile::Ideal),
+            "realistic" => Ok(Profile::Realistic),
+            _ => Err(format!("'{s}' is not a realism profile (ideal, realistic)")),
+        }
+    }
+}
+
+/// How the encoders count (`"nearest"` or `"truncate"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EncoderSpec {
+    Nearest,
+    Truncate,
+}
+
+impl From<EncoderSpec> for Quantization {
+    fn from(e: EncoderSpec) -> Self {
+        match e {
+            EncoderSpec::Nearest => Quantization::Nearest,
+            EncoderSpec::Truncate => Quantization::Truncate,
+        }
+    }
+}
+
+/// One value for every joint, or one per joint (URDF order).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum PerJoint {
+    All(f64),
+    Each(Vec<f64>),
+}
+
+impl PerJoint {
+    /// The values for `n` joints, or why not.
+    fn values(&self, n: usize) -> Result<Vec<f64>, String> {
+        match self {
+            PerJoint::All(x) => Ok(vec![*x; n]),
+            PerJoint::Each(v) if v.len() == n => Ok(v.clone()),
+            PerJoint::Each(v) => Err(format!("{} values for {n} joints", v.len())),
+        }
+    }
+}
+
+/// Joint flexibility: the gears' torsional stiffness and damping per joint (URDF order), link
+/// side. A stiffness of 0 leaves a joint rigid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlexibilitySpec {
+    pub stiffness_n_m_per_rad: Vec<f64>,
+    pub damping_n_m_s_per_rad: Vec<f64>,
+}
+
+/// Relative errors of the controller's nominal model: nominal = value · (1 + error), applied
+/// on top of the scenario's own nominal values (`control.gains.jn`, `control.hold.jn`,
+/// `nominal.*`). E.g. `"inertia": 0.1` makes every nominal inertia 10 % too large.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelErrorSpec {
+    /// Nominal inertia Jn, per joint.
+    #[serde(default)]
+    pub inertia: Option<PerJoint>,
+    /// Nominal torque constant Ktn, per joint.
+    #[serde(default)]
+    pub torque_constant: Option<PerJoint>,
+    /// The friction the RTOB compensates, per joint.
+    #[serde(default)]
+    pub friction: Option<PerJoint>,
+    /// The link masses of the nominal gravity model, per moving link (links 1..=n).
+    #[serde(default)]
+    pub mass: Option<PerJoint>,
+}
+
+/// The `realism` block: a profile and any values that differ from it.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RealismSpec {
+    #[serde(default)]
+    pub profile: Profile,
+    /// Computation and I/O delay (ticks): the current computed at tick k acts from k + d.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delay_ticks: Option<usize>,
+    /// The current amplifier's bandwidth (Hz), a first-order lag before the saturation; 0: an
+    /// ideal current source.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub amplifier_bandwidth_hz: Option<f64>,
+    /// Breakaway torque over Coulomb friction, Fs/Fc (≥ 1; 1: no static peak).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub breakaway_ratio: Option<f64>,
+    /// Stribeck velocity (rad/s): the speed over which the static peak fades.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stribeck_velocity_rad_per_s: Option<f64>,
+    /// How the encoders count.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub encoder: Option<EncoderSpec>,
+    /// Flexible gears; absent: the profile's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flexibility: Option<FlexibilitySpec>,
+    /// Errors of the controller's nominal model; absent: the profile's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model_error: Option<ModelErrorSpec>,
+}
+
+impl RealismSpec {
+    /// The block of a bare profile (what `--realism` puts in place of a scenario's block).
+    pub fn profile(profile: Profile) -> Self {
+        Self {
+            profile,
+            ..Self::default()
+        }
+    }
+}
+
+/// Realism values for an `n`-joint arm, resolved and checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Realism {
+    pub profile: Profile,
+    pub delay_ticks: usize,
+    /// `None`: an ideal current source.
+    pub amplifier_bandwidth_hz: Option<f64>,
+    pub breakaway_ratio: f64,
+    pub stribeck_velocity: f64,
+    pub quantization: Quantization,
+    /// Per joint: (stiffness N m/rad, damping N m s/rad), `None` where rigid.
+    pub flexibility: Vec<Option<(f64, f64)>>,
+    /// True when `flexibility` is to come from the robot files' gear data (the `realistic`
+    /// profile without a `flexibility` field; see [`Realism::with_gears`]).
+    pub gears_from_robot: bool,
+    /// Relative errors per joint (inertia, torque constant, friction) and per moving link (mass).
+    pub inertia_error: Vec<f64>,
+    pub torque_constant_error: Vec<f64>,
+    pub friction_error: Vec<f64>,
+    pub mass_error: Vec<f64>,
+}
+
+/// The `realistic` profile's values (sources in `robot/README.md`, "Realism").
+pub mod realistic {
+    /// One tick: the controller writes its output at the next sample.
+    pub const DELAY_TICKS: usize = 1;
+    /// The middle of a servo amplifier's 1-3 kHz current-loop bandwidth.
+    pub const AMPLIFIER_BANDWIDTH_HZ: f64 = 2000.0;
+    /// robot.md's 1.2-1.5 x Coulomb.
+    pub const BREAKAWAY_RATIO: f64 = 1.3;
+    /// robot.md's 0.01-0.05 rad/s.
+    pub const STRIBECK_VELOCITY: f64 = 0.02;
+    /// Identification errors of the nominal model: inertia, torque constant, friction, mass.
+    pub const INERTIA_ERROR: f64 = 0.10;
+    pub const TORQUE_CONSTANT_ERROR: f64 = 0.02;
+    pub const FRICTION_ERROR: f64 = -0.10;
+    pub const MASS_ERROR: f64 = 0.05;
+}
+
+impl Realism {
+    /// Takes the flexible joints from the robot files' gears (`(stiffness, damping)` per joint,
+    /// `None` where the files give none) when the profile asks for them.
+    pub fn with_gears(mut self, gears: impl IntoIterator<Item = Option<(f64, f64)>>) -> Self {
+        if self.gears_from_robot {
+            self.flexibility = gears.into_iter().collect();
+        }
+        self
+    }
+}
+
+impl RealismSpec {
+    /// The values for an `n`-joint arm; an error names the field (under `realism.`).
+    pub fn resolve(&self, n: usize) -> Result<Realism, (String, String)> {
+        let field = |f: &str, reason: String| (format!("realism.{f}"), reason);
+        let real = self.profile == Profile::Realistic;
+        let pick = |x: Option<f64>, realistic: f64, ideal: f64| {
+            x.unwrap_or(if real { realistic } else { ideal })
+        };
+        let delay_ticks = self
+            .delay_ticks
+            .unwrap_or(if real { realistic::DELAY_TICKS } else { 0 });
+        if delay_ticks > 100 {
+            return Err(field(
+                "delay_ticks",
+                format!("{delay_ticks} ticks must be at most 100"),
+            ));
+        }
+        let bw = pick(
+            self.amplifier_bandwidth_hz,
+            realistic::AMPLIFIER_BANDWIDTH_HZ,
+            0.0,
+        );
+        if !(bw >= 0.0 && bw.is_finite()) {
+            return Err(field(
+                "amplifier_bandwidth_hz",
+                format!("{bw} Hz must be >= 0 (0: an ideal current source)"),
+            ));
+        }
+        let breakaway_ratio = pick(self.breakaway_ratio, realistic::BREAKAWAY_RATIO, 1.0);
+        if !(breakaway_ratio >= 1.0 && breakaway_ratio <= 10.0) {
+            return Err(field(
+                "breakaway_ratio",
+                format!("{breakaway_ratio} must be in [1, 10] (breakaway over Coulomb)"),
+            ));
+        }
+        let stribeck_velocity = pick(
+            self.stribeck_velocity_rad_per_s,
+            realistic::STRIBECK_VELOCITY,
+            0.0,
+        );
+        if !(stribeck_velocity >= 0.0 && stribeck_velocity.is_finite())
+            || (breakaway_ratio > 1.0 && stribeck_velocity <= 0.0)
+        {
+            return Err(field(
+                "stribeck_velocity_rad_per_s",
+                format!(
+                    "{stribeck_velocity} rad/s must be > 0 with a breakaway ratio above 1 \
+                     (>= 0 otherwise)"
+                ),
+            ));
+        }
+        let quantization = self
+            .encoder
+            .unwrap_or(if real {
+                EncoderSpec::Truncate
+            } else {
+                EncoderSpec::Nearest
+            })
+            .into();
+        let gears_from_robot = real && self.flexibility.is_none();
+        let flexibility = match &self.flexibility {
+            None => vec![None; n],
+            Some(f) => {
+                for (name, v) in [
+                    ("stiffness_n_m_per_rad", &f.stiffness_n_m_per_rad),
+                    ("damping_n_m_s_per_rad", &f.damping_n_m_s_per_rad),
+                ] {
+                    if v.len() != n {
+                        return Err(field(
+                            &format!("flexibility.{name}"),
+                            format!("{} values for {n} joints", v.len()),
+                        ));
+                    }
+                    if let Some((i, x)) = v
+                        .iter()
+                        .enumerate()
+                        .find(|(_, x)| !(**x >= 0.0 && x.is_finite()))
+                    {
+                        return Err(field(
+                            &format!("flexibility.{name}[{i}]"),
+                            format!("{x} must be >= 0"),
+                        ));
+                    }
+                }
+                f.stiffness_n_m_per_rad
+                    .iter()
+                    .zip(&f.damping_n_m_s_per_rad)
+                    .map(|(&k, &c)| (k > 0.0).then_some((k, c)))
+                    .collect()
+            }
+        };
+        let empty = ModelErrorSpec::default();
+        let me = self.model_error.as_ref().unwrap_or(&empty);
+        let errors = |name: &str, x: &Option<PerJoint>, realistic: f64| {
+            let v = match x {
+                Some(p) => p
+                    .values(n)
+                    .map_err(|r| field(&format!("model_error.{name}"), r))?,
+                None if real && self.model_error.is_none() => vec![realistic; n],
+                None => vec![0.0; n],
+            };
+            match v.iter().enumerate().find(|(_, e)| !(**e > -1.0 && **e <= 10.0)) {
+                Some((i, e)) => Err(field(
+                    &format!("model_error.{name}[{i}]"),
+                    format!("{e} must be a relative error in (-1, 10]"),
+                )),
+                None => Ok(v),
+            }
+        };
+        Ok(Realism {
+            profile: self.profile,
+            delay_ticks,
+            amplifier_bandwidth_hz: (bw > 0.0).then_some(bw),
+            breakaway_ratio,
+            stribeck_velocity,
+            quantization,
+            flexibility,
+            gears_from_robot,
+            inertia_error: errors("inertia", &me.inertia, realistic::INERTIA_ERROR)?,
+            torque_constant_error: errors(
+                "torque_constant",
+                &me.torque_constant,
+                realistic::TORQUE_CONSTANT_ERROR,
+            )?,
+            friction_error: errors("friction", &me.friction, realistic::FRICTION_ERROR)?,
+            mass_error: errors("mass", &me.mass, realistic::MASS_ERROR)?,
+        })
+    }
+}

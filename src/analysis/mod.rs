@@ -7,9 +7,12 @@ pub mod bode;
 pub mod interference;
 pub mod pasf_response;
 pub mod sensitivity;
+pub mod stability;
 
 pub use bode::Bode;
 pub use pasf_response::{PasfAnalysis, PasfPoint, PasfResponse, pasf_analytic, pasf_response};
 pub use sensitivity::{
-    SensitivityParams, SensitivityResponse, complementary_sensitivity, sensitivity_response,
+    SensitivityParams, SensitivityResponse, complementary_sensitivity, loop_transfer,
+    sensitivity_response,
 };
+pub use stability::{Margins, margins, max_stable_g};

@@ -17,6 +17,21 @@
 //! (27), PFAI `(Ze + Zv (1 - F))/Mv` (32), PIAF `(Ze + Zv F)/Mv` (37) — the test
 //! tests/control_sensitivity.rs checks them against those printed formulas. Ktn cancels.
 //!
+//! A real loop adds, between the DOB's current and the torque, the actuator
+//! `P(s) = e^(−s (d Ts + Ts/2)) / (1 + s/ωa)` (d ticks of computation delay, the zero-order
+//! hold's half sample, the current amplifier's lag) and, between the angle and the controller,
+//! the pseudo-derivative `Gv(s) = g_pd/(s + g_pd)`. With them the modelling error sees
+//!
+//! ```text
+//! T(s) = −P Gv (Q s + K_c) / ((1 − Q)(s + Ze/Mn) + P Gv (Q s + K_c))
+//! ```
+//!
+//! (the formula above when P = Gv = 1), and the nominal loop is stable when the loop transfer
+//! `L(s) = P Gv (Q s + K_c) / ((1 − Q)(s + Ze/Mn))` keeps a positive phase margin. In a sampled
+//! loop (ts > 0) the DOB reads the current of the previous tick, so `1 − Q` becomes
+//! `1 − Q e^(−s ts)` in both
+//! ([`crate::analysis::stability`]). All four are off by default (the paper's T).
+//!
 //! Defaults (Fig. 7): Mn = 0.3, Ktn = 0.24, Ki = 6400, Kd = 240, Kf = 5, Mv = 0.1, Dv = 50,
 //! Kv = 800, ρ = 1 rad/s, Π = 2π s. Not in the caption, chosen: DOB cutoff g = 500 rad/s
 //! (Table III's DOB cutoff of the 1-DOF experiments), environment D = 10 N s/m and
@@ -52,6 +67,18 @@ pub struct SensitivityParams {
     pub d: f64,
     /// Environment stiffness K.
     pub k: f64,
+    /// Computation and I/O delay (s), d·Ts; 0: none.
+    #[serde(default)]
+    pub delay_s: f64,
+    /// Sample time Ts (s) of the zero-order hold (a Ts/2 delay); 0: continuous.
+    #[serde(default)]
+    pub ts: f64,
+    /// Current amplifier bandwidth (Hz); 0: an ideal current source.
+    #[serde(default)]
+    pub amplifier_hz: f64,
+    /// Pseudo-derivative cutoff g_pd (rad/s) of the measured velocity; 0: the true velocity.
+    #[serde(default)]
+    pub g_pd: f64,
 }
 
 impl Default for SensitivityParams {
@@ -70,6 +97,10 @@ impl Default for SensitivityParams {
             period: 2.0 * std::f64::consts::PI,
             d: 10.0,
             k: 1000.0,
+            delay_s: 0.0,
+            ts: 0.0,
+            amplifier_hz: 0.0,
+            g_pd: 0.0,
         }
     }
 }
@@ -134,7 +165,29 @@ pub fn loop_gain(c: ControlType, p: &SensitivityParams, omega: f64) -> Complex<f
     kc
 }
 
-/// Complementary sensitivity T(jω).
+/// The actuator and velocity measurement in the loop, `P(jω) Gv(jω)` (1 when all are off).
+pub fn loop_lags(p: &SensitivityParams, omega: f64) -> Complex<f64> {
+    let s = Complex::new(0.0, omega);
+    let one = Complex::new(1.0, 0.0);
+    let mut x = one;
+    let delay = p.delay_s + 0.5 * p.ts;
+    if delay > 0.0 {
+        x *= Complex::from_polar(1.0, -omega * delay);
+    }
+    if p.amplifier_hz > 0.0 {
+        x /= one + s / (std::f64::consts::TAU * p.amplifier_hz);
+    }
+    if p.g_pd > 0.0 {
+        x *= p.g_pd / (s + p.g_pd);
+    }
+    x
+}
+
+fn has_lags(p: &SensitivityParams) -> bool {
+    p.delay_s > 0.0 || p.ts > 0.0 || p.amplifier_hz > 0.0 || p.g_pd > 0.0
+}
+
+/// Complementary sensitivity T(jω) (with the loop's lags where `p` has them).
 pub fn complementary_sensitivity(
     c: ControlType,
     p: &SensitivityParams,
@@ -145,7 +198,33 @@ pub fn complementary_sensitivity(
     let q = one * p.g / (s + p.g);
     let ze = one * p.d + p.k / s;
     let kc = loop_gain(c, p, omega);
-    -(q * s + kc) / (s + (one - q) * ze / p.mn + kc)
+    if !has_lags(p) {
+        return -(q * s + kc) / (s + (one - q) * ze / p.mn + kc);
+    }
+    let forward = loop_lags(p, omega) * (q * s + kc);
+    -forward / (dob_denominator(p, q, omega) * (s + ze / p.mn) + forward)
+}
+
+/// `1 − Q`, or for a sampled loop `1 − Q e^(−s ts)`: the DOB estimates the disturbance from the
+/// current it wrote at the previous tick (its `i_ref_prev`), one sample behind.
+fn dob_denominator(p: &SensitivityParams, q: Complex<f64>, omega: f64) -> Complex<f64> {
+    let one = Complex::new(1.0, 0.0);
+    if p.ts > 0.0 {
+        one - q * Complex::from_polar(1.0, -omega * p.ts)
+    } else {
+        one - q
+    }
+}
+
+/// The nominal loop's transfer `L(jω) = P Gv (Q s + K_c) / ((1 − Q)(s + Ze/Mn))`: the closed
+/// loop's characteristic equation is `1 + L = 0`.
+pub fn loop_transfer(c: ControlType, p: &SensitivityParams, omega: f64) -> Complex<f64> {
+    let s = Complex::new(0.0, omega);
+    let one = Complex::new(1.0, 0.0);
+    let q = one * p.g / (s + p.g);
+    let ze = one * p.d + p.k / s;
+    let kc = loop_gain(c, p, omega);
+    loop_lags(p, omega) * (q * s + kc) / (dob_denominator(p, q, omega) * (s + ze / p.mn))
 }
 
 /// Default grid: 1e-2 to 1e4 rad/s, 601 log-spaced points.

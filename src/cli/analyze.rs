@@ -1,4 +1,5 @@
-//! `patwin analyze pasf` and `patwin analyze sensitivity` (interfaces.md).
+//! `patwin analyze pasf`, `patwin analyze sensitivity` and `patwin analyze stability`
+//! (interfaces.md).
 //!
 //! Human text goes to stderr; `--json` prints one JSON document on stdout. Gains below
 //! -300 dB are written as -300.
@@ -7,6 +8,7 @@ use crate::analysis::bode::log_grid;
 use crate::analysis::interference;
 use crate::analysis::pasf_response::{PasfAnalysis, pasf_response};
 use crate::analysis::sensitivity::{SensitivityParams, default_grid, sensitivity_response};
+use crate::analysis::stability::{margins, max_stable_g};
 use crate::control::ControlType;
 use anyhow::Context;
 use serde::Serialize;
@@ -43,51 +45,8 @@ pub enum AnalyzeCommand {
     },
     /// Complementary sensitivity T(jω) of a control type (eq. 12 ... 37); defaults: Fig. 7.
     Sensitivity {
-        /// Control type: position, force, impedance, pvaf, pfav, pvai, piav, pfai, piaf
-        /// (default: the scenario's).
-        #[arg(long)]
-        control: Option<String>,
-        /// Take the parameters from a scenario instead: its first controlled joint's (or
-        /// `--joint`'s) Jn, g, Ki, Kd, Kf, Jv, Dv, Kv, the P/A ρ and Π, Ktn, and the wall's
-        /// impedance in joint space when the wall resists that joint.
-        #[arg(long)]
-        scenario: Option<std::path::PathBuf>,
-        /// Index into the scenario's controlled joints.
-        #[arg(long, default_value_t = 0)]
-        joint: usize,
-        /// Nominal mass/inertia Mn.
-        #[arg(long, default_value_t = 0.3)]
-        mn: f64,
-        /// Nominal force/torque constant Ktn (cancels in T).
-        #[arg(long, default_value_t = 0.24)]
-        ktn: f64,
-        /// DOB cutoff g (rad/s).
-        #[arg(long, default_value_t = 500.0)]
-        g: f64,
-        #[arg(long, default_value_t = 6400.0)]
-        ki: f64,
-        #[arg(long, default_value_t = 240.0)]
-        kd: f64,
-        #[arg(long, default_value_t = 5.0)]
-        kf: f64,
-        #[arg(long, default_value_t = 0.1)]
-        mv: f64,
-        #[arg(long, default_value_t = 50.0)]
-        dv: f64,
-        #[arg(long, default_value_t = 800.0)]
-        kv: f64,
-        /// ρ (rad/s).
-        #[arg(long, default_value_t = 1.0)]
-        rho: f64,
-        /// Π (s); default 2π.
-        #[arg(long, default_value_t = 2.0 * std::f64::consts::PI)]
-        period: f64,
-        /// Environment viscosity D.
-        #[arg(long = "env-d", default_value_t = 10.0)]
-        env_d: f64,
-        /// Environment stiffness K.
-        #[arg(long = "env-k", default_value_t = 1000.0)]
-        env_k: f64,
+        #[command(flatten)]
+        loop_args: LoopArgs,
         /// Lowest frequency (rad/s).
         #[arg(long, default_value_t = 1e-2)]
         omega_min: f64,
@@ -101,6 +60,92 @@ pub enum AnalyzeCommand {
         #[arg(long)]
         json: bool,
     },
+    /// Stability margins of the nominal loop with its delay, amplifier lag and velocity filter,
+    /// and the largest DOB cutoff g it tolerates.
+    Stability {
+        #[command(flatten)]
+        loop_args: LoopArgs,
+        /// The largest cutoff g (rad/s) the search for the limit tries.
+        #[arg(long, default_value_t = 1e5)]
+        g_max: f64,
+        /// One JSON document on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// The loop of `analyze sensitivity` and `analyze stability`: flags, or a scenario's joint.
+#[derive(clap::Args, Debug)]
+pub struct LoopArgs {
+    /// Control type: position, force, impedance, pvaf, pfav, pvai, piav, pfai, piaf
+    /// (default: the scenario's).
+    #[arg(long)]
+    control: Option<String>,
+    /// Take the parameters from a scenario instead: its first controlled joint's (or
+    /// `--joint`'s) Jn, g, Ki, Kd, Kf, Jv, Dv, Kv, the P/A ρ and Π, Ktn, the wall's impedance in
+    /// joint space when the wall resists that joint, the realism block's delay and amplifier,
+    /// ts and g_pd. Flags given as well override the scenario's values.
+    #[arg(long)]
+    scenario: Option<std::path::PathBuf>,
+    /// Index into the scenario's controlled joints.
+    #[arg(long, default_value_t = 0)]
+    joint: usize,
+    /// With --scenario: this realism profile instead of its own block (ideal, realistic).
+    #[arg(long, value_name = "PROFILE")]
+    realism: Option<crate::scenario::Profile>,
+    /// Nominal mass/inertia Mn (kg or kg m²; default 0.3).
+    #[arg(long)]
+    mn: Option<f64>,
+    /// Nominal force/torque constant Ktn (cancels in T; default 0.24).
+    #[arg(long)]
+    ktn: Option<f64>,
+    /// DOB (and RTOB) cutoff g (rad/s; default 500).
+    #[arg(long)]
+    g: Option<f64>,
+    /// Position gain Ki (s⁻²; default 6400).
+    #[arg(long)]
+    ki: Option<f64>,
+    /// Velocity gain Kd (s⁻¹; default 240).
+    #[arg(long)]
+    kd: Option<f64>,
+    /// Force gain Kf (default 5).
+    #[arg(long)]
+    kf: Option<f64>,
+    /// Virtual inertia Mv (default 0.1).
+    #[arg(long)]
+    mv: Option<f64>,
+    /// Virtual viscosity Dv (default 50).
+    #[arg(long)]
+    dv: Option<f64>,
+    /// Virtual stiffness Kv (default 800).
+    #[arg(long)]
+    kv: Option<f64>,
+    /// ρ (rad/s; default 1).
+    #[arg(long)]
+    rho: Option<f64>,
+    /// Π (s; default 2π).
+    #[arg(long)]
+    period: Option<f64>,
+    /// Environment viscosity D (default 10).
+    #[arg(long = "env-d")]
+    env_d: Option<f64>,
+    /// Environment stiffness K (default 1000).
+    #[arg(long = "env-k")]
+    env_k: Option<f64>,
+    /// Computation delay in ticks of --ts (default 0, or the scenario's realism block).
+    #[arg(long)]
+    delay_ticks: Option<usize>,
+    /// Sample time (s) of the delay's ticks and of the zero-order hold's Ts/2 (default 1e-4
+    /// with --delay-ticks, else none; a scenario's ts_s).
+    #[arg(long)]
+    ts: Option<f64>,
+    /// Current amplifier bandwidth (Hz); 0: an ideal current source (the default).
+    #[arg(long)]
+    amplifier_hz: Option<f64>,
+    /// Pseudo-derivative cutoff (rad/s) of the measured velocity; 0: the true velocity (the
+    /// default without a scenario).
+    #[arg(long)]
+    g_pd: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -192,99 +237,14 @@ pub fn run(cmd: AnalyzeCommand) -> anyhow::Result<i32> {
             Ok(0)
         }
         AnalyzeCommand::Sensitivity {
-            control,
-            scenario,
-            joint,
-            mn,
-            ktn,
-            g,
-            ki,
-            kd,
-            kf,
-            mv,
-            dv,
-            kv,
-            rho,
-            period,
-            env_d,
-            env_k,
+            loop_args,
             omega_min,
             omega_max,
             points,
             json,
         } => {
-            let mut p = SensitivityParams {
-                mn,
-                ktn,
-                g,
-                ki,
-                kd,
-                kf,
-                mv,
-                dv,
-                kv,
-                rho,
-                period,
-                d: env_d,
-                k: env_k,
-            };
-            let mut scenario_type = None;
-            if let Some(path) = &scenario {
-                let setup = crate::scenario::Setup::from_file(path, Some(0.01))?;
-                let s = &setup.scenario;
-                let gains = &s.control.gains;
-                let at = |v: &Vec<f64>| v.get(joint).copied().unwrap_or(0.0);
-                let j = *setup.controlled.get(joint).ok_or_else(|| {
-                    anyhow::anyhow!(
-                        "{}: --joint {joint}: the scenario controls {} joints",
-                        path.display(),
-                        setup.controlled.len()
-                    )
-                })?;
-                p.mn = at(&gains.jn);
-                p.g = at(&gains.g);
-                p.ki = at(&gains.ki);
-                p.kd = at(&gains.kd);
-                p.kf = at(&gains.kf);
-                // Impedance gains only where the scenario has them (others keep the flags).
-                if at(&gains.jv) > 0.0 {
-                    p.mv = at(&gains.jv);
-                    p.dv = at(&gains.dv);
-                    p.kv = at(&gains.kv);
-                }
-                p.rho = s.control.pasf.rho;
-                p.period = s.control.pasf.period;
-                p.ktn = setup.description.joints[j].motor.torque_constant;
-                if let (Some(w), Some(wall)) = (&s.wall, setup.environment.wall()) {
-                    if w.joint == setup.description.joints[j].name {
-                        let (k, d) = wall.joint_impedance();
-                        p.k = k;
-                        p.d = d;
-                    }
-                }
-                scenario_type = Some(s.control.control_type);
-            }
-            let c: ControlType = match (&control, scenario_type) {
-                (Some(name), _) => name.parse()?,
-                (None, Some(t)) => t,
-                (None, None) => {
-                    anyhow::bail!("analyze sensitivity: give --control TYPE or --scenario FILE")
-                }
-            };
-            let (mn, g, mv, rho, period) = (p.mn, p.g, p.mv, p.rho, p.period);
-            for (name, v) in [
-                ("mn", mn),
-                ("g", g),
-                ("mv", mv),
-                ("rho", rho),
-                ("period", period),
-            ] {
-                if !(v.is_finite() && v > 0.0) {
-                    anyhow::bail!(
-                        "analyze sensitivity: --{name} {v} must be a finite positive number"
-                    );
-                }
-            }
+            let (c, p) = loop_params(&loop_args)
+                .map_err(|e| anyhow::anyhow!("analyze sensitivity: {e}"))?;
             if !(omega_min > 0.0 && omega_max > omega_min) {
                 anyhow::bail!("analyze sensitivity: need 0 < --omega-min < --omega-max");
             }
@@ -308,5 +268,189 @@ pub fn run(cmd: AnalyzeCommand) -> anyhow::Result<i32> {
             }
             Ok(0)
         }
+        AnalyzeCommand::Stability {
+            loop_args,
+            g_max,
+            json,
+        } => {
+            let (c, p) =
+                loop_params(&loop_args).map_err(|e| anyhow::anyhow!("analyze stability: {e}"))?;
+            if !(g_max > 1.0 && g_max.is_finite()) {
+                anyhow::bail!("analyze stability: --g-max {g_max} must be a number above 1");
+            }
+            let m = margins(c, &p);
+            let g_limit = max_stable_g(c, &p, 1.0, g_max);
+            if json {
+                let doc = serde_json::json!({
+                    "control": c,
+                    "params": p,
+                    "margins": m,
+                    "max_stable_g_rad_s": g_limit,
+                    "g_max_searched_rad_s": g_max,
+                });
+                println!("{}", serde_json::to_string(&doc)?);
+                return Ok(if m.stable { 0 } else { 2 });
+            }
+            let opt = |x: Option<f64>, unit: &str| {
+                x.map(|v| format!("{v:.1} {unit}"))
+                    .unwrap_or_else(|| "none".into())
+            };
+            println!("stability of the nominal {c} loop, 1 + L(jw) = 0");
+            println!(
+                "  Mn {}, g {} rad/s, Ki {}, Kd {}, Kf {}, Mv {}, Dv {}, Kv {}, environment D {} K {}",
+                p.mn, p.g, p.ki, p.kd, p.kf, p.mv, p.dv, p.kv, p.d, p.k
+            );
+            println!(
+                "  delay {:.3} ms + zero-order hold {:.3} ms, amplifier {}, velocity filter {}",
+                1e3 * p.delay_s,
+                0.5e3 * p.ts,
+                if p.amplifier_hz > 0.0 {
+                    format!("{} Hz", p.amplifier_hz)
+                } else {
+                    "ideal".into()
+                },
+                if p.g_pd > 0.0 {
+                    format!("g_pd {} rad/s", p.g_pd)
+                } else {
+                    "none".into()
+                }
+            );
+            println!(
+                "  phase margin {} at {}",
+                opt(m.phase_margin_deg, "deg"),
+                opt(m.gain_crossover_rad_s, "rad/s")
+            );
+            println!(
+                "  gain margin  {} at {}",
+                opt(m.gain_margin_db, "dB"),
+                opt(m.phase_crossover_rad_s, "rad/s")
+            );
+            println!("  stable: {}", if m.stable { "yes" } else { "NO" });
+            match g_limit {
+                Some(g) if g >= g_max => {
+                    println!("  largest stable DOB cutoff g: above {g_max} rad/s (the search's end)")
+                }
+                Some(g) => println!(
+                    "  largest stable DOB cutoff g: {g:.0} rad/s ({:.2}x this loop's g)",
+                    g / p.g
+                ),
+                None => println!("  largest stable DOB cutoff g: none from 1 rad/s up"),
+            }
+            Ok(if m.stable { 0 } else { 2 })
+        }
     }
+}
+
+/// The control type and loop parameters `args` describe.
+fn loop_params(args: &LoopArgs) -> anyhow::Result<(ControlType, SensitivityParams)> {
+    let mut p = SensitivityParams::default();
+    let mut scenario_type = None;
+    let mut delay_ticks = 0usize;
+    if let Some(path) = &args.scenario {
+        let setup = crate::scenario::Setup::from_file_as(path, Some(0.01), args.realism)?;
+        let s = &setup.scenario;
+        let gains = &s.control.gains;
+        let joint = args.joint;
+        let at = |v: &Vec<f64>| v.get(joint).copied().unwrap_or(0.0);
+        let j = *setup.controlled.get(joint).ok_or_else(|| {
+            anyhow::anyhow!(
+                "{}: --joint {joint}: the scenario controls {} joints",
+                path.display(),
+                setup.controlled.len()
+            )
+        })?;
+        p.mn = at(&gains.jn);
+        p.g = at(&gains.g);
+        p.ki = at(&gains.ki);
+        p.kd = at(&gains.kd);
+        p.kf = at(&gains.kf);
+        // Impedance gains only where the scenario has them (others keep the defaults).
+        if at(&gains.jv) > 0.0 {
+            p.mv = at(&gains.jv);
+            p.dv = at(&gains.dv);
+            p.kv = at(&gains.kv);
+        }
+        p.rho = s.control.pasf.rho;
+        p.period = s.control.pasf.period;
+        p.ktn = setup.description.joints[j].motor.torque_constant;
+        if let (Some(w), Some(wall)) = (&s.wall, setup.environment.wall())
+            && w.joint == setup.description.joints[j].name
+        {
+            let (k, d) = wall.joint_impedance();
+            p.k = k;
+            p.d = d;
+        }
+        p.ts = s.ts_s;
+        p.g_pd = gains.g_pd;
+        p.amplifier_hz = setup.realism.amplifier_bandwidth_hz.unwrap_or(0.0);
+        delay_ticks = setup.realism.delay_ticks;
+        scenario_type = Some(s.control.control_type);
+    } else if args.realism.is_some() {
+        anyhow::bail!("--realism: needs --scenario");
+    }
+    for (dst, src) in [
+        (&mut p.mn, args.mn),
+        (&mut p.ktn, args.ktn),
+        (&mut p.g, args.g),
+        (&mut p.ki, args.ki),
+        (&mut p.kd, args.kd),
+        (&mut p.kf, args.kf),
+        (&mut p.mv, args.mv),
+        (&mut p.dv, args.dv),
+        (&mut p.kv, args.kv),
+        (&mut p.rho, args.rho),
+        (&mut p.period, args.period),
+        (&mut p.d, args.env_d),
+        (&mut p.k, args.env_k),
+        (&mut p.amplifier_hz, args.amplifier_hz),
+        (&mut p.g_pd, args.g_pd),
+    ] {
+        if let Some(v) = src {
+            *dst = v;
+        }
+    }
+    if let Some(d) = args.delay_ticks {
+        delay_ticks = d;
+    }
+    if let Some(ts) = args.ts {
+        p.ts = ts;
+    } else if delay_ticks > 0 && p.ts == 0.0 {
+        p.ts = 1e-4;
+    }
+    p.delay_s = delay_ticks as f64 * p.ts;
+    let c: ControlType = match (&args.control, scenario_type) {
+        (Some(name), _) => name
+            .parse()
+            .map_err(|e| anyhow::anyhow!("--control: {e}"))?,
+        (None, Some(t)) => t,
+        (None, None) => anyhow::bail!("give --control TYPE or --scenario FILE"),
+    };
+    for (name, v) in [
+        ("mn", p.mn),
+        ("g", p.g),
+        ("mv", p.mv),
+        ("rho", p.rho),
+        ("period", p.period),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            anyhow::bail!("--{name}: {v} must be a finite positive number");
+        }
+    }
+    for (name, v) in [
+        ("ts", p.ts),
+        ("amplifier-hz", p.amplifier_hz),
+        ("g-pd", p.g_pd),
+        ("env-d", p.d),
+        ("env-k", p.k),
+        ("ki", p.ki),
+        ("kd", p.kd),
+        ("kf", p.kf),
+        ("dv", p.dv),
+        ("kv", p.kv),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            anyhow::bail!("--{name}: {v} must be a finite number >= 0");
+        }
+    }
+    Ok((c, p))
 }

@@ -37,6 +37,8 @@ pub struct Setup {
     pub duration_s: f64,
     /// The realism block, resolved: what the twin and the nominal model were built with.
     pub realism: Realism,
+    /// Each joint controller's nominal joint (its beliefs: Jn, Ktn, friction), URDF order.
+    pub nominal_joints: Vec<NominalJoint>,
 }
 
 impl Setup {
@@ -169,9 +171,6 @@ impl Setup {
             }
         }
         model.scale_masses(s.nominal.mass_scale);
-        for (i, e) in realism.mass_error.iter().enumerate() {
-            model.set_link_mass(i + 1, model.link_mass(i + 1) * (1.0 + e));
-        }
 
         let c = &s.control;
         if c.joints.is_empty() {
@@ -235,6 +234,11 @@ impl Setup {
             }
         };
         let diag = model.mass_matrix_diagonal(&q0);
+        // The realism block's mass errors reach the gravity model; the nominal inertias (above
+        // and the gains' Jn) carry the inertia error instead, not both.
+        for (i, e) in realism.mass_error.iter().enumerate() {
+            model.set_link_mass(i + 1, model.link_mass(i + 1) * (1.0 + e));
+        }
         let hold_jn: Vec<f64> = match &c.hold.jn {
             Some(v) if v.len() == n => v.clone(),
             Some(v) => {
@@ -262,6 +266,7 @@ impl Setup {
             }
         };
         let mut controllers = Vec::with_capacity(n);
+        let mut nominal_joints = Vec::with_capacity(n);
         for j in 0..n {
             let (params, field) = match controlled.iter().position(|&x| x == j) {
                 Some(k) => (
@@ -309,6 +314,7 @@ impl Setup {
                     format!("control.hold ({})", names[j]),
                 ),
             };
+            nominal_joints.push(params.nominal.clone());
             let held = !controlled.contains(&j);
             let ctrl = JointControl::new(&params)
                 .and_then(|c| if held { c.without_separation() } else { Ok(c) })
@@ -425,6 +431,7 @@ impl Setup {
             q0,
             duration_s,
             realism,
+            nominal_joints,
         })
     }
 }

@@ -200,6 +200,76 @@ fn result(path: &Path, s: Summary) -> ExperimentResult {
     }
 }
 
+/// The two profiles' verdicts side by side: one row per objective, ideal then realistic
+/// (truth-graded error, limit, verdict), and each profile's count.
+pub fn comparison_table(ideal: &VerifyReport, realistic: &VerifyReport) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{:<10} {:<44} {:>8} {:>6} {:<7} {:>9} {:>6} {:<7}",
+        "", "", "ideal", "", "", "realistic", "", ""
+    );
+    let _ = writeln!(
+        s,
+        "{:<10} {:<44} {:>8} {:>6} {:<7} {:>9} {:>6} {:<7}",
+        "experiment", "objective", "truth", "limit", "verdict", "truth", "limit", "verdict"
+    );
+    let cell = |o: Option<&Objective>| match o {
+        Some(o) => (
+            percent(o.truth.relative_rms_error),
+            format!("{:.1}%", 100.0 * o.threshold),
+            o.verdict.label().to_string(),
+        ),
+        None => ("-".into(), "-".into(), "-".into()),
+    };
+    for e in &ideal.experiments {
+        let r = realistic.experiments.iter().find(|x| x.experiment == e.experiment);
+        let names: Vec<&String> = {
+            let mut v: Vec<&String> = e.objectives.iter().map(|o| &o.name).collect();
+            for o in r.iter().flat_map(|r| &r.objectives) {
+                if !v.contains(&&o.name) {
+                    v.push(&o.name);
+                }
+            }
+            v
+        };
+        // Event windows are named by their times, which agree between the profiles.
+        for (i, name) in names.iter().enumerate() {
+            let a = cell(e.objectives.iter().find(|o| &o.name == *name));
+            let b = cell(r.and_then(|r| r.objectives.iter().find(|o| &o.name == *name)));
+            let _ = writeln!(
+                s,
+                "{:<10} {:<44} {:>8} {:>6} {:<7} {:>9} {:>6} {:<7}",
+                if i == 0 { e.experiment.as_str() } else { "" },
+                name.strip_prefix("joint_").unwrap_or(name),
+                a.0,
+                a.1,
+                a.2,
+                b.0,
+                b.1,
+                b.2
+            );
+        }
+        for (tag, x) in [("ideal", Some(e)), ("realistic", r)] {
+            if let Some(err) = x.and_then(|x| x.error.as_ref()) {
+                let _ = writeln!(s, "{:<10} {tag}: error: {err}", "");
+            }
+        }
+    }
+    for (tag, rep) in [("ideal", ideal), ("realistic", realistic)] {
+        let _ = writeln!(
+            s,
+            "{tag}: {} of {} experiments pass; objectives: {} pass, {} fail",
+            rep.experiments.iter().filter(|e| e.passed).count(),
+            rep.experiments.len(),
+            rep.objectives_passed,
+            rep.objectives_failed
+        );
+    }
+    s
+}
+
 impl VerifyReport {
     /// The table: one row per objective (truth-graded), the experiment's forces and safety
     /// outcome on its first row.

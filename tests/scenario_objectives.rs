@@ -5,7 +5,9 @@
 //! real motion or force, so that nothing passes because there is nothing to grade.
 //!
 //! The runs are shortened to 20 s: the paper's events at 36-38 s happen at 16-18 s, still
-//! three PASF periods after the switch at 10 s (`Scenario::shift_events`).
+//! three PASF periods after the switch at 10 s (`Scenario::shift_events`). Every experiment runs
+//! twice: under its own `realism` block (the `realistic` profile: delay, amplifier lag, static
+//! friction, flexible gears, truncating encoders, model errors) and under `ideal`.
 //!
 //! The threshold is 5 % relative RMS error. Where physics allows no less, the scenario carries a
 //! bound (`verdict.bounds`) and this file derives it in [`derived_bounds`]: a scenario whose
@@ -15,25 +17,27 @@
 mod common;
 
 use common::*;
+use patwin::scenario::Profile;
 use patwin::sim::{Ending, Kind, Objective, Summary, Verdict};
 
-/// Runs a bundled experiment shortened to 20 s, without recording.
-fn graded(name: &str) -> Summary {
+/// Runs a bundled experiment shortened to 20 s, without recording, under its own realism
+/// block or under `profile`.
+fn graded(name: &str, profile: Option<Profile>) -> Summary {
     let mut s = load(name);
     let shift = s.duration_s - 20.0;
     s.shift_events(shift);
+    if let Some(p) = profile {
+        s.realism = patwin::scenario::RealismSpec::profile(p);
+    }
     let (summary, _) = run(s, name, None, 0);
     summary
 }
 
 /// The bounds other than the 5 % threshold, with their derivations: (experiment, objective
-/// name prefix, bound).
+/// name prefix, bound). None today: PVAF's PASF interference, which needed 9.1 % with Kf = 5,
+/// is 3.0 % with Kf = 15 ([`pvaf_interference_is_derived_and_below_the_threshold`]).
 fn derived_bounds() -> Vec<(&'static str, &'static str, f64)> {
-    vec![(
-        "pvaf",
-        "joint_1_s aperiodic force",
-        pvaf_aperiodic_force_bound(),
-    )]
+    Vec::new()
 }
 
 /// Rounds a derived bound up to three decimals after a 5 % allowance for what the quasi-static
@@ -54,10 +58,10 @@ fn declared(derived: f64) -> f64 {
 /// `p2 = λθ2 + λ(2 - 2λ)θ1`, `e2 = -Kj(θ2 - p2)`. The run ends inside that period, the event's
 /// interior and the graded part after it last 1.5 s each and the rest of the window carries
 /// nothing, so the relative RMS error over the window is `sqrt(e1² + e2²)/|c|`. At K = 2.3 kN/m
-/// (r = 0.366 m): e1/c = 0.040 (measured 0.0396 in the event window), steady 0.0864 (measured
-/// 0.0863). 5 % would need K >= 4.2 kN/m, whose stroke asks joint 1 for 194 N m: beyond its
-/// 136 N m. An error in the derivation's inputs (ρ, Π, Ki, Kf, K) moves this bound.
-fn pvaf_aperiodic_force_bound() -> f64 {
+/// (r = 0.366 m) and Kf = 5: e1/c = 0.040, steady 0.0864 (measured 0.0863), which needed a
+/// bound of 9.1 %; Kf = 15 (the scenario now) gives e1/c = 0.014 and steady 0.030. An error in
+/// the derivation's inputs (ρ, Π, Ki, Kf, K) moves this number.
+fn pvaf_interference() -> f64 {
     let s = load("pvaf");
     let setup = patwin::scenario::Setup::build(s.clone(), &scenario_path("pvaf"), None).unwrap();
     let r = setup.environment.wall().expect("pvaf has a wall").radius;
@@ -74,9 +78,26 @@ fn pvaf_aperiodic_force_bound() -> f64 {
     let th2 = a * lambda * (2.0 - 2.0 * lambda) * th1 / (1.0 - a * lambda);
     let p2 = lambda * th2 + lambda * (2.0 - 2.0 * lambda) * th1;
     let e2 = -kj * (th2 - p2);
-    let bound = (e1 * e1 + e2 * e2).sqrt() / c;
-    assert!((bound - 0.0864).abs() < 5e-4, "derived {bound}");
-    declared(bound)
+    (e1 * e1 + e2 * e2).sqrt() / c
+}
+
+/// The derivation meets the ideal twin (within 10 %), and it is below the 5 % threshold, so
+/// PVAF declares no bound.
+#[test]
+fn pvaf_interference_is_derived_and_below_the_threshold() {
+    let derived = pvaf_interference();
+    assert!(declared(derived) < 0.05, "derived {derived}");
+    let summary = graded("pvaf", Some(Profile::Ideal));
+    let steady = summary
+        .objectives
+        .iter()
+        .find(|o| o.name == "joint_1_s aperiodic force" && o.window == "steady")
+        .expect("the steady aperiodic force objective");
+    let measured = steady.truth.relative_rms_error.unwrap();
+    assert!(
+        (measured - derived).abs() < 0.1 * derived,
+        "measured {measured:.4} against the derivation {derived:.4}"
+    );
 }
 
 /// Smallest RMS reference (the commanded or prescribed motion or force of a part) that counts
@@ -86,7 +107,13 @@ const MIN_REFERENCE_RAD: f64 = 1e-3;
 const MIN_REFERENCE_N_M: f64 = 1.0;
 
 fn check(name: &str, ending: Ending) {
-    let summary = graded(name);
+    check_profile(name, ending.clone(), None);
+    check_profile(name, ending, Some(Profile::Ideal));
+}
+
+fn check_profile(name: &str, ending: Ending, profile: Option<Profile>) {
+    let summary = graded(name, profile);
+    let name = &format!("{name} ({})", profile.map_or("realistic".into(), |p| p.to_string()));
     assert_eq!(summary.ending, ending, "{name}: {:?}", summary.ending);
     assert!(
         !summary.objectives.is_empty(),
@@ -94,7 +121,7 @@ fn check(name: &str, ending: Ending) {
         summary.objectives_note
     );
     // The scenario's bounds are the derived ones.
-    let scenario = load(name);
+    let scenario = load(name.split(' ').next().unwrap());
     let mut declared: Vec<(String, f64)> = scenario
         .verdict
         .bounds
@@ -103,7 +130,7 @@ fn check(name: &str, ending: Ending) {
         .collect();
     let mut derived: Vec<(String, f64)> = derived_bounds()
         .into_iter()
-        .filter(|(e, _, _)| *e == name)
+        .filter(|(e, _, _)| name.starts_with(&format!("{e} ")))
         .map(|(_, o, b)| (o.to_string(), b))
         .collect();
     declared.sort_by(|a, b| a.0.cmp(&b.0));

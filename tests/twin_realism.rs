@@ -5,8 +5,8 @@
 //!   constant, the exact impulse per step);
 //! - static friction: the joint holds up to the breakaway torque, slides above it, and once
 //!   sliding meets only the Coulomb level;
-//! - flexible gear: the free two-inertia mode at √(k (1/J_m + 1/J_l)) within 1 %, the encoder on
-//!   the rotor;
+//! - flexible gear: the free two-inertia mode at √(k (1/J_m + 1/J_l)) within 1 %, the pair's
+//!   momentum conserved (the link meets what the rotor feels), the encoder on the rotor;
 //! - truncating encoder: counts floored from the zeroing angle, in both directions.
 
 use std::path::Path;
@@ -212,6 +212,7 @@ fn a_flexible_gear_oscillates_at_the_two_inertia_frequency_and_the_encoder_reads
     let ts = twin.params().ts;
     let mut crossings = Vec::new();
     let mut prev = 0.0;
+    let mut p0 = 0.0;
     for step in 0..20_000 {
         let mut i = vec![0.0; n];
         if step < 3 {
@@ -220,6 +221,18 @@ fn a_flexible_gear_oscillates_at_the_two_inertia_frequency_and_the_encoder_reads
         twin.set_currents(&i);
         twin.step();
         let st = twin.state();
+        // Free of torque after the pulse, the pair keeps its angular momentum: the link meets
+        // exactly what the rotor feels (no drag to ground).
+        let rotor_v = twin.flexible_joints()[0].unwrap().velocity;
+        let momentum = jm * rotor_v + jl * st.velocity[0];
+        if step == 3 {
+            p0 = momentum;
+        } else if step > 3 {
+            assert!(
+                (momentum - p0).abs() < 1e-6 * p0.abs(),
+                "step {step}: momentum {momentum} against {p0} after the pulse"
+            );
+        }
         let x = st.rotor_position[0] - st.position[0];
         if step > 10 && prev < 0.0 && x >= 0.0 {
             // Linear interpolation of the upward zero crossing.

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
+use crate::scenario::Profile;
 use crate::verify::{VerifyOptions, verify};
 
 /// Arguments of `patwin verify`.
@@ -28,10 +29,18 @@ pub struct VerifyArgs {
     /// Print the report as JSON on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// Run every experiment under this realism profile (ideal, realistic) instead of its
-    /// scenario's `realism` block.
-    #[arg(long, value_name = "PROFILE")]
-    pub realism: Option<crate::scenario::Profile>,
+    /// Run every experiment under this realism profile instead of its scenario's `realism`
+    /// block; `both` runs both and prints them side by side.
+    #[arg(long, value_enum, value_name = "PROFILE")]
+    pub realism: Option<RealismChoice>,
+}
+
+/// `--realism`: one profile, or both side by side.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RealismChoice {
+    Ideal,
+    Realistic,
+    Both,
 }
 
 /// Exit 0 when every experiment passes, 2 when one fails, 1 on an error, 130 on Ctrl-C (the
@@ -51,16 +60,41 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<i32> {
     opts.jobs = args.jobs;
     opts.duration_s = args.duration;
     opts.record_dir = args.record.clone();
-    opts.realism = args.realism;
     opts.interrupt = Some(super::run::interrupt_flag());
-    let report = verify(&opts);
-    let json = serde_json::to_string_pretty(&report)?;
+    let (json, passed) = match args.realism {
+        Some(RealismChoice::Both) => {
+            opts.realism = Some(Profile::Ideal);
+            let ideal = verify(&opts);
+            opts.realism = Some(Profile::Realistic);
+            let realistic = verify(&opts);
+            let passed = ideal.passed && realistic.passed;
+            let json = serde_json::to_string_pretty(&serde_json::json!({
+                "ideal": ideal,
+                "realistic": realistic,
+                "passed": passed,
+            }))?;
+            if !args.json {
+                print!("{}", crate::verify::comparison_table(&ideal, &realistic));
+            }
+            (json, passed)
+        }
+        choice => {
+            opts.realism = choice.map(|c| match c {
+                RealismChoice::Ideal => Profile::Ideal,
+                _ => Profile::Realistic,
+            });
+            let report = verify(&opts);
+            if !args.json {
+                print!("{}", report.table());
+            }
+            (serde_json::to_string_pretty(&report)?, report.passed)
+        }
+    };
     crate::output::write_atomic(&args.out, json.as_bytes())
         .with_context(|| format!("--out {}: cannot write the report", args.out.display()))?;
     if args.json {
         println!("{json}");
     } else {
-        print!("{}", report.table());
         eprintln!("report: {}", args.out.display());
     }
     let interrupted = opts
@@ -69,7 +103,7 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<i32> {
         .is_some_and(|f| f.load(std::sync::atomic::Ordering::SeqCst));
     Ok(if interrupted {
         130
-    } else if report.passed {
+    } else if passed {
         0
     } else {
         2

@@ -400,7 +400,8 @@ pub struct EvaluatorSpec<'a> {
     pub bounds: &'a [Bound],
     /// Relative error of the controller's torque constant per controlled joint, Ktn/Kt − 1
     /// (empty: none). The RTOB reads the motor torque through Ktn, so a force it holds exactly
-    /// is off by about this fraction of itself: force objectives get that much more room.
+    /// is off by about this fraction of itself: a force objective's limit grows by
+    /// |δ|·RMS(f)/RMS(reference), the triangle inequality's share of what no estimate sees.
     pub torque_constant_error: &'a [f64],
 }
 
@@ -614,11 +615,12 @@ impl Evaluator {
                     let f_rms = (acc.sig_sq / acc.n.max(1) as f64).sqrt();
                     let room = delta.abs() * f_rms / truth.reference_rms;
                     let base = threshold;
-                    threshold = (base * base + room * room).sqrt();
+                    // |e_truth| ≤ |e_estimate| + |δ·f| (RMS, triangle inequality).
+                    threshold = base + room;
                     why = Some(format!(
                         "{}the controller's torque constant is {:+.1} % off the truth: the RTOB \
                          reads the force it holds {:.1} % off (of {:.3} N m RMS, {:.1} % of the \
-                         reference), which no estimate can see; limit = √({:.1} %² + {:.1} %²)",
+                         reference), which no estimate can see; limit = {:.1} % + {:.1} %",
                         why.map(|w| format!("{w}; ")).unwrap_or_default(),
                         100.0 * delta,
                         100.0 * delta.abs(),

@@ -12,10 +12,11 @@
 //! parent −), so the rotor's own reaction on the parent link is left out, as it is for the
 //! armature of a rigid joint. The encoder reads the rotor, as on the real arm.
 //!
-//! Integration: the rotor is stepped implicitly in its own spring and damper (stable at any
-//! stiffness), against the link's state at the step's start; the link gets the spring torque of
-//! the step's start. The explicit link side is stable while `ts·√(k/J_l) < 2` and accurate for
-//! `ts·√(k/J_l) ≪ 1` (the scenario check refuses `> 0.5`).
+//! Integration: the rotor is stepped first, implicitly in its own spring and damper (stable at
+//! any stiffness), against the link's state at the step's start; the link then meets exactly
+//! the spring torque the rotor felt over that step (equal and opposite, so the pair conserves
+//! momentum). The link side is explicit in the spring: stable while `ts·√(k/J_l) < 2` and
+//! accurate for `ts·√(k/J_l) ≪ 1` (the scenario check refuses `> 0.5`).
 //! Natural frequency of the free pair: `ω = √(k (1/J_m + 1/J_l))`.
 
 /// Gear stiffness and damping of one joint (link side).
@@ -62,17 +63,23 @@ impl FlexibleJoint {
 
     /// Steps the rotor by `ts` under the motor torque `motor_torque` (N m, link side) against a
     /// link at `link_angle`, `link_velocity` (the step's start): backward Euler in the rotor's
-    /// velocity, so the rotor's spring and damper are implicit.
-    pub fn step(&mut self, motor_torque: f64, link_angle: f64, link_velocity: f64, ts: f64) {
-        if self.braked {
-            self.velocity = 0.0;
-            return;
-        }
+    /// velocity, so the rotor's spring and damper are implicit. Returns the spring torque the
+    /// rotor felt over the step, `τ_m − J_m (θ̇_m' − θ̇_m)/ts` (N m), which is what the link must
+    /// meet: action and reaction are then equal, and the pair conserves momentum (a link given
+    /// the spring torque of the step's start instead would leave a drag of k·ts on the rotor).
+    pub fn step(&mut self, motor_torque: f64, link_angle: f64, link_velocity: f64, ts: f64) -> f64 {
         let FlexParams { stiffness: k, damping: c } = self.params;
+        if self.braked {
+            // The brake holds the rotor; the link meets the spring as it stands.
+            self.velocity = 0.0;
+            return k * (self.angle - link_angle) - c * link_velocity;
+        }
         let jm = self.rotor_inertia;
-        self.velocity = (jm * self.velocity
+        let v0 = self.velocity;
+        self.velocity = (jm * v0
             + ts * (motor_torque - k * (self.angle - link_angle) + c * link_velocity))
             / (jm + ts * c + ts * ts * k);
         self.angle += ts * self.velocity;
+        motor_torque - jm * (self.velocity - v0) / ts
     }
 }

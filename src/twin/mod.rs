@@ -310,15 +310,16 @@ impl Twin {
     /// Advances the physics by one period with the currents last set and the wrenches added
     /// since the last step (which it then clears).
     pub fn step(&mut self) {
-        self.add_motor_torques();
-        self.set_friction_limits();
-        self.wrenches.apply(&mut self.world.bodies);
+        // The rotors first: each flexible joint's link meets the spring torque its rotor felt.
         let (q, qd) = (&self.state.position, &self.state.velocity);
         for (i, f) in self.flex.iter_mut().enumerate() {
             if let Some(f) = f {
-                f.step(self.state.torque[i], q[i], qd[i], self.params.ts);
+                self.spring_torque[i] = f.step(self.state.torque[i], q[i], qd[i], self.params.ts);
             }
         }
+        self.add_motor_torques();
+        self.set_friction_limits();
+        self.wrenches.apply(&mut self.world.bodies);
         self.world.step();
         self.time = (self.steps + 1) as f64 * self.params.ts;
         self.steps += 1;
@@ -369,14 +370,8 @@ impl Twin {
 
     /// Adds the joint torques to the links' wrenches: `+τ·axis` on the child, `-τ·axis` on the
     /// parent (none on the fixed base). τ is the motor's torque at a rigid joint and the gear's
-    /// spring torque at a flexible one (computed from the step's start).
+    /// spring torque at a flexible one (what its rotor felt this step).
     fn add_motor_torques(&mut self) {
-        for (i, f) in self.flex.iter().enumerate() {
-            if let Some(f) = f {
-                self.spring_torque[i] =
-                    f.spring_torque(self.state.position[i], self.state.velocity[i]);
-            }
-        }
         let bodies = &self.world.bodies;
         let mb = self
             .world

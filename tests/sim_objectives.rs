@@ -15,6 +15,8 @@ struct Spec {
     events: Vec<[f64; 2]>,
     bounds: Vec<Bound>,
     end: f64,
+    /// The controller's torque-constant error (0: none).
+    kt_error: f64,
 }
 
 fn evaluator(s: &Spec) -> Evaluator {
@@ -32,7 +34,7 @@ fn evaluator(s: &Spec) -> Evaluator {
         arc_radius: None,
         threshold: 0.05,
         bounds: &s.bounds,
-        torque_constant_error: &[],
+        torque_constant_error: &[s.kt_error],
     })
     .unwrap()
 }
@@ -67,6 +69,7 @@ fn periodic_position_error_relative_to_the_commanded_motion() {
         events: vec![],
         bounds: vec![],
         end: 10.0,
+        kt_error: 0.0,
     };
     // Truth lags 3 % of the motion, the estimate 1 %: truth fails, the estimate would pass.
     let o = grade(&s, f64::INFINITY, |t| {
@@ -113,6 +116,7 @@ fn a_bound_replaces_the_threshold_for_its_objectives_only() {
             why: "derived".into(),
         }],
         end: 10.0,
+        kt_error: 0.0,
     };
     let o = grade(&s, f64::INFINITY, |t| {
         let m = 0.1 * (W * t).sin();
@@ -149,6 +153,7 @@ fn a_zero_force_command_is_graded_against_the_force_the_impedance_would_meet() {
         events: vec![],
         bounds: vec![],
         end: 12.0,
+        kt_error: 0.0,
     };
     // Two whole periods in the 10 s window, so that the RMS is the amplitude over √2.
     let wa = 0.4 * W;
@@ -192,6 +197,7 @@ fn a_window_cut_short_by_a_stop_has_no_verdict_and_nothing_after_the_stop_counts
         events: vec![[6.0, 8.0]],
         bounds: vec![],
         end: 10.0,
+        kt_error: 0.0,
     };
     // A large error after the stop at 6.7 s must not count.
     let o = grade(&s, 6.7, |t| {
@@ -214,4 +220,55 @@ fn a_window_cut_short_by_a_stop_has_no_verdict_and_nothing_after_the_stop_counts
     let event = find(&o, Part::Whole, "event");
     assert!(event.graded_s < MIN_WINDOW_S, "{}", event.graded_s);
     assert_eq!(event.verdict, Verdict::Ungraded);
+}
+
+#[test]
+fn a_torque_constant_error_widens_a_force_limit_by_what_no_estimate_sees() {
+    // PFAV's periodic force: a preload of 10 N m plus 5 N m periodic. The RTOB reads 2 % high,
+    // so an estimate that holds the command exactly leaves the truth 2 % of the whole force
+    // (15 N m at the peak) below it: truth error ≈ 0.02·RMS(f) against a reference of RMS(5 sin).
+    let delta = 0.02;
+    let s = Spec {
+        control: ControlType::Pfav,
+        imp: (0.0, 0.0, 0.0),
+        events: vec![],
+        bounds: vec![],
+        end: 10.0,
+        kt_error: delta,
+    };
+    let o = grade(&s, f64::INFINITY, |t| {
+        let f = 10.0 + 5.0 * (W * t).sin();
+        let c = Commands {
+            f_p: f,
+            ..Commands::default()
+        };
+        let est = Signals {
+            f_p: f,
+            ..Signals::default()
+        };
+        let truth = Signals {
+            f_p: f / (1.0 + delta),
+            ..Signals::default()
+        };
+        (c, truth, est)
+    });
+    let p = find(&o, Part::Periodic, "steady");
+    let f_rms = (100.0f64 + 12.5).sqrt();
+    let reference = 12.5f64.sqrt();
+    let room = delta * f_rms / reference;
+    // The truth's error is what the room is for; the limit is the threshold plus the room.
+    let truth = p.truth.relative_rms_error.unwrap();
+    assert!((truth - room / (1.0 + delta)).abs() < 0.01 * room, "{truth} against {room}");
+    assert!((p.threshold - (0.05 + room / (1.0 + delta))).abs() < 1e-3, "{}", p.threshold);
+    assert!(p.threshold_why.as_deref().unwrap().contains("torque constant"));
+    assert_eq!(p.verdict, Verdict::Pass);
+    // Without the error, the same truth fails the plain 5 %.
+    let s = Spec { kt_error: 0.0, ..s };
+    let o = grade(&s, f64::INFINITY, |t| {
+        let f = 10.0 + 5.0 * (W * t).sin();
+        let c = Commands { f_p: f, ..Commands::default() };
+        let truth = Signals { f_p: f * 0.9, ..Signals::default() };
+        (c, truth, truth)
+    });
+    assert_eq!(find(&o, Part::Periodic, "steady").threshold, 0.05);
 }

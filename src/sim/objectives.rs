@@ -268,7 +268,8 @@ struct Acc {
     /// The command's reference and the fallback for a command that holds still.
     ref_sq: f64,
     alt_sq: f64,
-    /// The graded signal itself (the force, for the torque-constant bound).
+    /// What a torque-constant error scales (the force, or an impedance's prescribed motion
+    /// f/Hv), for the torque-constant room.
     sig_sq: f64,
 }
 
@@ -400,8 +401,9 @@ pub struct EvaluatorSpec<'a> {
     pub bounds: &'a [Bound],
     /// Relative error of the controller's torque constant per controlled joint, Ktn/Kt − 1
     /// (empty: none). The RTOB reads the motor torque through Ktn, so a force it holds exactly
-    /// is off by about this fraction of itself: a force objective's limit grows by
-    /// |δ|·RMS(f)/RMS(reference), the triangle inequality's share of what no estimate sees.
+    /// is off by about this fraction of itself, and so is the motion f/Hv an impedance yields
+    /// by: a force objective's limit grows by |δ|·RMS(f)/RMS(reference), an impedance's by
+    /// |δ|·RMS(f/Hv)/RMS(reference): the triangle inequality's share of what no estimate sees.
     pub torque_constant_error: &'a [f64],
 }
 
@@ -560,7 +562,10 @@ impl Evaluator {
                     .zip(&self.active)
                     .filter(|(_, a)| **a)
                 {
-                    acc.add(e, r, alt, f);
+                    // What a torque-constant error scales: the force held, or the motion
+                    // the impedance prescribes from the force.
+                    let scaled = if tr.kind == Kind::Impedance { y } else { f };
+                    acc.add(e, r, alt, scaled);
                 }
             }
         }
@@ -610,21 +615,30 @@ impl Evaluator {
                     .get(tr.joint)
                     .copied()
                     .unwrap_or(0.0);
-                if force && delta != 0.0 && truth.reference_rms > ZERO_REFERENCE {
+                let scaled_by_kt = force || tr.kind == Kind::Impedance;
+                if scaled_by_kt && delta != 0.0 && truth.reference_rms > ZERO_REFERENCE {
                     let acc = &tr.sources[0].windows[w];
                     let f_rms = (acc.sig_sq / acc.n.max(1) as f64).sqrt();
                     let room = delta.abs() * f_rms / truth.reference_rms;
                     let base = threshold;
                     // |e_truth| ≤ |e_estimate| + |δ·f| (RMS, triangle inequality).
                     threshold = base + room;
+                    let what = if force {
+                        format!("the force it holds {:.1} % off ({:.3} N m RMS", 100.0 * delta.abs(), f_rms)
+                    } else {
+                        format!(
+                            "the force {:.1} % off, so the motion f/Hv it yields by is off as much \
+                             ({:.3} mrad RMS",
+                            100.0 * delta.abs(),
+                            1e3 * f_rms
+                        )
+                    };
                     why = Some(format!(
                         "{}the controller's torque constant is {:+.1} % off the truth: the RTOB \
-                         reads the force it holds {:.1} % off (of {:.3} N m RMS, {:.1} % of the \
-                         reference), which no estimate can see; limit = {:.1} % + {:.1} %",
+                         reads {what}, {:.1} % of the reference), which no estimate can see; \
+                         limit = {:.1} % + {:.1} %",
                         why.map(|w| format!("{w}; ")).unwrap_or_default(),
                         100.0 * delta,
-                        100.0 * delta.abs(),
-                        f_rms,
                         100.0 * room,
                         100.0 * base,
                         100.0 * room

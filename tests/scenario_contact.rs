@@ -68,6 +68,10 @@ fn force_control_holds_its_command_and_the_wall_force_agrees() {
 fn pvaf_tracks_the_aperiodic_force_while_keeping_the_periodic_position() {
     let mut s = load("pvaf");
     shift_events(&mut s, 20.0); // relief at 16-18 s, run 20 s
+    // The ideal arm: on the realistic one the flexible gear alone lets the link sit 1.5-2 mm off
+    // the rotor under the wall's 100-130 N m (k = 25 kN m/rad at 0.37 m), which the objectives
+    // of tests/scenario_objectives.rs grade under both profiles.
+    s.realism = patwin::scenario::RealismSpec::profile(patwin::scenario::Profile::Ideal);
     let r = arc_radius("pvaf");
     let (summary, x) = run(s, "pvaf", None, 0);
     assert_eq!(summary.ending, Ending::Completed, "{:?}", summary.ending);

@@ -184,7 +184,7 @@ pub fn build_arm(
         mb.damping_mut()[dof] = p.viscous_friction;
         // Dry friction at rest is the breakaway torque (the Coulomb level without a static
         // peak); a flexible joint's rotor inertia is the rotor's, not the link's.
-        mb.frictions_mut()[dof] = p.breakaway_friction.max(p.coulomb_friction);
+        mb.frictions_mut()[dof] = p.dry_friction().limit(0.0);
         mb.armature_mut()[dof] = if p.flex.is_some() { 0.0 } else { p.armature };
     }
     let mut disp = vec![0.0; mb.ndofs()];

@@ -162,7 +162,8 @@ impl Twin {
                     "motor and friction parameters must be positive".into(),
                 ));
             }
-            if !(p.breakaway_friction >= p.coulomb_friction
+            let peak = p.stribeck_velocity > 0.0;
+            if !((!peak || p.breakaway_friction >= p.coulomb_friction)
                 && p.breakaway_friction.is_finite()
                 && p.stribeck_velocity >= 0.0
                 && p.stribeck_velocity.is_finite())
@@ -229,15 +230,8 @@ impl Twin {
             .iter()
             .map(|p| Actuator::new(p.motor, &params.actuator, params.ts))
             .collect();
-        let friction: Vec<DryFriction> = params
-            .joints
-            .iter()
-            .map(|p| DryFriction {
-                coulomb: p.coulomb_friction,
-                breakaway: p.breakaway_friction,
-                stribeck_velocity: p.stribeck_velocity,
-            })
-            .collect();
+        let friction: Vec<DryFriction> =
+            params.joints.iter().map(JointParams::dry_friction).collect();
         let stribeck = (0..n).filter(|&i| friction[i].has_static_peak()).collect();
         let flex = params
             .joints

@@ -7,6 +7,7 @@ use crate::robot::description::RobotDescription;
 use crate::twin::actuator::ActuatorParams;
 use crate::twin::encoder::Quantization;
 use crate::twin::flex::FlexParams;
+use crate::twin::friction::DryFriction;
 use crate::twin::motor::Motor;
 
 /// True parameters of one joint.
@@ -20,7 +21,7 @@ pub struct JointParams {
     /// Coulomb (dry) friction Fc (N m): what friction resists with while sliding.
     pub coulomb_friction: f64,
     /// Breakaway torque Fs ≥ Fc (N m): what dry friction resists with at rest (the static
-    /// peak; equal to Fc for plain Coulomb friction).
+    /// peak; ignored unless `stribeck_velocity` > 0, see [`JointParams::dry_friction`]).
     pub breakaway_friction: f64,
     /// Stribeck velocity vs (rad/s) over which the static peak fades to Fc.
     pub stribeck_velocity: f64,
@@ -30,6 +31,23 @@ pub struct JointParams {
     pub quantization: Quantization,
     /// The gear's torsional stiffness and damping; `None`: a rigid gear.
     pub flex: Option<FlexParams>,
+}
+
+impl JointParams {
+    /// The joint's dry friction: a static peak only with a Stribeck velocity above 0 and a
+    /// breakaway torque above Coulomb, plain Coulomb friction otherwise (so that setting
+    /// `coulomb_friction` alone, e.g. to 0, is what it says).
+    pub fn dry_friction(&self) -> DryFriction {
+        if self.stribeck_velocity > 0.0 && self.breakaway_friction > self.coulomb_friction {
+            DryFriction {
+                coulomb: self.coulomb_friction,
+                breakaway: self.breakaway_friction,
+                stribeck_velocity: self.stribeck_velocity,
+            }
+        } else {
+            DryFriction::coulomb(self.coulomb_friction)
+        }
+    }
 }
 
 /// True parameters of the whole twin.

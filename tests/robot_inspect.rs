@@ -98,17 +98,14 @@ fn inspect_json_at_radians_matches_the_name() {
 }
 
 #[test]
-fn inspect_human_text_goes_to_stderr_when_piped() {
+fn inspect_human_text_goes_to_stdout_when_piped() {
     let out = patwin()
         .args(["inspect", "--posture", "c"])
         .output()
         .unwrap();
     assert!(out.status.success());
-    assert!(
-        out.stdout.is_empty(),
-        "stdout is not a terminal: nothing on it"
-    );
-    let text = String::from_utf8_lossy(&out.stderr);
+    // `patwin inspect > inspect.txt` keeps the table: the result is stdout's.
+    let text = String::from_utf8_lossy(&out.stdout);
     assert!(
         text.contains("joint_3_u") && text.contains("tool0 at"),
         "{text}"

@@ -1,8 +1,8 @@
 //! `patwin analyze pasf`, `patwin analyze sensitivity` and `patwin analyze stability`
 //! (interfaces.md).
 //!
-//! Human text goes to stderr; `--json` prints one JSON document on stdout. Gains below
-//! -300 dB are written as -300.
+//! Results go to stdout (tables, or one JSON document with `--json`); errors to stderr. Gains
+//! at the -300 dB floor (an exact zero) are written as "zero" in the tables, -300 in JSON.
 
 use crate::analysis::bode::log_grid;
 use crate::analysis::interference;
@@ -168,6 +168,16 @@ pub fn run(cmd: AnalyzeCommand) -> anyhow::Result<i32> {
             points,
             json,
         } => {
+            for (flag, v) in [("--period", period), ("--rho", rho)] {
+                if !(v.is_finite() && v > 0.0) {
+                    anyhow::bail!("analyze pasf: {flag}: {v} must be a finite positive number");
+                }
+            }
+            if let Some(ts) = ts
+                && !(ts.is_finite() && ts > 0.0 && ts <= period)
+            {
+                anyhow::bail!("analyze pasf: --ts: {ts} s must be positive and at most --period");
+            }
             let a = PasfAnalysis {
                 period,
                 rho,
@@ -194,32 +204,40 @@ pub fn run(cmd: AnalyzeCommand) -> anyhow::Result<i32> {
                     })?
                 );
             } else {
-                eprintln!(
+                println!(
                     "PASF order {} period {} s rho {} rad/s ts {} s",
-                    r.order, r.period, r.rho, r.ts
+                    r.order,
+                    r.period,
+                    r.rho,
+                    short(r.ts)
                 );
-                eprintln!(
+                println!(
+                    "method: discrete = the filter at ts driven to steady state (harmonics,\n\
+                     \x20       notches); lifted = one phase of it, one sample per period (exact\n\
+                     \x20       for the discrete filter; the log grid)"
+                );
+                println!(
                     "{:>12} {:>12} {:>10} {:>12} {:>10}  method",
                     "omega", "analytic dB", "deg", "measured dB", "deg"
                 );
                 for p in &r.points {
-                    eprintln!(
-                        "{:>12.5} {:>12.4} {:>10.3} {:>12.4} {:>10.3}  {}",
+                    println!(
+                        "{:>12.5} {:>12} {:>10.3} {:>12} {:>10.3}  {}",
                         p.omega,
-                        p.analytic.gain_db,
+                        db(p.analytic.gain_db),
                         p.analytic.phase_deg,
-                        p.measured.gain_db,
+                        db(p.measured.gain_db),
                         p.measured.phase_deg,
                         p.method
                     );
                 }
                 let worst = r.points.iter().map(|p| p.error).fold(0.0, f64::max);
-                eprintln!("largest |measured - analytic| = {worst:.3e}");
-                eprintln!(
+                println!("largest |measured - analytic| = {worst:.3e}");
+                println!(
                     "interference (1-F)F, eq. 7 (peak, band mean square; 5 % settling time):"
                 );
                 for c in &cmp {
-                    eprintln!(
+                    println!(
                         "  order {}: equal rho {:.4}: peak {:.3}, mean square {:.3e} ({:+.2} dB), settling {:.1} s; \
                          equal convergence rho {:.4}: mean square {:.3e} ({:+.2} dB)",
                         c.equal_rho.order,
@@ -257,12 +275,21 @@ pub fn run(cmd: AnalyzeCommand) -> anyhow::Result<i32> {
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
-                eprintln!("complementary sensitivity T(jw) of {c}: {p:?}");
-                eprintln!("{:>12} {:>10} {:>10}", "omega", "gain dB", "phase deg");
+                println!("complementary sensitivity T(jw) of {c}");
+                println!(
+                    "  T = -(Q s + K_c)/(s + (1 - Q) Ze/Mn + K_c) as in eq. (12)-(37) (with the \
+                     loop's delay, amplifier and velocity filter P Gv: \
+                     -P Gv (Q s + K_c)/((1 - Q)(s + Ze/Mn) + P Gv (Q s + K_c))); the minus sign \
+                     puts the phase at 180 deg at DC"
+                );
+                print!("{}", param_table(&p));
+                println!("{:>12} {:>10} {:>10}", "omega", "gain dB", "phase deg");
                 for q in &r.points {
-                    eprintln!(
-                        "{:>12.5} {:>10.3} {:>10.3}",
-                        q.omega, q.gain_db, q.phase_deg
+                    println!(
+                        "{:>12.5} {:>10} {:>10.3}",
+                        q.omega,
+                        db(q.gain_db),
+                        q.phase_deg
                     );
                 }
             }
@@ -339,6 +366,49 @@ pub fn run(cmd: AnalyzeCommand) -> anyhow::Result<i32> {
             Ok(if m.stable { 0 } else { 2 })
         }
     }
+}
+
+/// A gain in dB for a table: the floor of [`crate::analysis::bode`] (an exact zero) as "zero".
+fn db(x: f64) -> String {
+    if x <= crate::analysis::bode::GAIN_FLOOR_DB {
+        "zero".into()
+    } else {
+        format!("{x:.4}")
+    }
+}
+
+/// A number without float noise: 0.00010000249999999999 as 0.0001 (6 significant digits).
+fn short(x: f64) -> String {
+    let s = format!("{:.6e}", x);
+    let v: f64 = s.parse().unwrap_or(x);
+    format!("{v}")
+}
+
+/// The loop's parameters, one per line with units.
+fn param_table(p: &SensitivityParams) -> String {
+    let mut s = String::new();
+    for (name, v, unit) in [
+        ("Mn (nominal inertia)", p.mn, "kg m^2"),
+        ("Ktn (cancels in T)", p.ktn, "N m/A"),
+        ("g (DOB cutoff)", p.g, "rad/s"),
+        ("Ki", p.ki, "1/s^2"),
+        ("Kd", p.kd, "1/s"),
+        ("Kf", p.kf, ""),
+        ("Mv", p.mv, "kg m^2"),
+        ("Dv", p.dv, "N m s/rad"),
+        ("Kv", p.kv, "N m/rad"),
+        ("rho", p.rho, "rad/s"),
+        ("Pi (period)", p.period, "s"),
+        ("environment D", p.d, "N m s/rad"),
+        ("environment K", p.k, "N m/rad"),
+        ("delay", p.delay_s, "s"),
+        ("ts (zero-order hold)", p.ts, "s"),
+        ("amplifier bandwidth (0: ideal)", p.amplifier_hz, "Hz"),
+        ("g_pd (0: true velocity)", p.g_pd, "rad/s"),
+    ] {
+        s.push_str(&format!("  {name:<32} {:>12} {unit}\n", short(v)));
+    }
+    s
 }
 
 /// The control type and loop parameters `args` describe.
@@ -421,7 +491,7 @@ fn loop_params(args: &LoopArgs) -> anyhow::Result<(ControlType, SensitivityParam
     let c: ControlType = match (&args.control, scenario_type) {
         (Some(name), _) => name
             .parse()
-            .map_err(|e| anyhow::anyhow!("--control: {e}"))?,
+            .map_err(|e: crate::control::ControlError| anyhow::anyhow!("--control: {}", e.reason()))?,
         (None, Some(t)) => t,
         (None, None) => anyhow::bail!("give --control TYPE or --scenario FILE"),
     };

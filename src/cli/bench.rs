@@ -51,7 +51,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<i32> {
     if args.json {
         println!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
-        eprintln!(
+        println!(
             "{}: {} ticks, per tick (median): physics {:.2} µs, control {:.2} µs, recording {:.2} µs, total {:.2} µs; {:.1}x real time (wall clock, with the recorder thread); {:.1} MiB per simulated minute",
             summary.scenario,
             summary.steps,

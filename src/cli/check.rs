@@ -23,11 +23,12 @@ pub fn run(args: CheckArgs) -> anyhow::Result<i32> {
                 for w in s.description.warnings() {
                     eprintln!("warning: {}: robot: {w}", path.display());
                 }
-                eprintln!(
-                    "ok: {} ({}, {} s)",
+                println!(
+                    "ok: {} ({}, {} s, {} profile)",
                     path.display(),
                     s.scenario.control.control_type,
-                    s.duration_s
+                    s.duration_s,
+                    s.realism.profile
                 )
             }
             Err(e) => {

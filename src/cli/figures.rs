@@ -18,7 +18,7 @@ pub fn run(args: FiguresArgs) -> anyhow::Result<i32> {
     let started = Instant::now();
     let written = crate::figures::write_all(&args.out)?;
     for w in &written {
-        eprintln!("wrote {} and {}", w.png.display(), w.csv.display());
+        println!("wrote {} and {}", w.png.display(), w.csv.display());
     }
     eprintln!(
         "{} figures in {:.2} s",

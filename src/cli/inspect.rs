@@ -90,7 +90,7 @@ pub fn run(args: InspectArgs) -> anyhow::Result<i32> {
         if std::io::stdout().is_terminal() {
             print!("{text}");
         } else {
-            eprint!("{text}");
+            print!("{text}");
         }
     }
     Ok(0)

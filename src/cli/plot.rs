@@ -26,7 +26,7 @@ pub fn run(args: PlotArgs) -> anyhow::Result<i32> {
         .unwrap_or_else(|| default_out_dir(&args.recording));
     let report = plot_recording(&args.recording, &out)?;
     for f in &report.files {
-        eprintln!("wrote {}", f.display());
+        println!("wrote {}", f.display());
     }
     eprintln!(
         "{} ticks: read in {:.2} s, drawn in {:.2} s",

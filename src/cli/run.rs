@@ -100,6 +100,16 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
         for w in setup.scenario.warnings() {
             eprintln!("warning: {}: {w}", args.scenario.display());
         }
+        if let Some(d) = args.duration
+            && d > setup.scenario.duration_s
+        {
+            eprintln!(
+                "warning: --duration {d} s runs past the scenario's duration_s {} s: its \
+                 commands go on as written (periodic parts repeat, windowed parts follow their \
+                 windows) and the steady objective window runs to the end",
+                setup.scenario.duration_s
+            );
+        }
     }
     let out = args
         .out
@@ -153,7 +163,7 @@ fn report(args: &RunArgs, summary: &Summary) -> anyhow::Result<i32> {
     if args.json {
         println!("{json}");
     } else if !args.quiet && !nothing_ran {
-        eprint!("{}", summary.table());
+        print!("{}", summary.table());
     }
     match &summary.ending {
         Ending::Failed(r) if nothing_ran => eprintln!("error: {r}"),

@@ -62,6 +62,13 @@ impl ControlError {
         self
     }
 
+    /// What is wrong, without the parameter's name (for a caller that names the field itself).
+    pub fn reason(&self) -> String {
+        let full = self.to_string();
+        let prefix = format!("{}: ", self.param());
+        full.strip_prefix(&prefix).map(str::to_string).unwrap_or(full)
+    }
+
     /// The dotted name of the parameter the error is about.
     pub fn param(&self) -> &str {
         match self {

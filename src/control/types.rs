@@ -112,10 +112,11 @@ impl FromStr for ControlType {
 }
 
 impl TryFrom<String> for ControlType {
-    type Error = ControlError;
+    /// The reason alone: the deserializer names the field.
+    type Error = String;
 
     fn try_from(s: String) -> Result<Self, Self::Error> {
-        s.parse()
+        s.parse().map_err(|e: ControlError| e.reason())
     }
 }
 

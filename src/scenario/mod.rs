@@ -52,12 +52,11 @@ pub fn parse(path: &Path, text: &str) -> Result<Scenario, ScenarioError> {
     let scenario: Scenario = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let field = e.path().to_string();
         let inner = e.into_inner();
-        let field = if field == "." || field.is_empty() {
-            if inner.is_syntax() || inner.is_eof() {
-                "json".to_string()
-            } else {
-                "(top level)".to_string()
-            }
+        // A syntax error is about the text, not the field the parser was in.
+        let field = if inner.is_syntax() || inner.is_eof() {
+            "json".to_string()
+        } else if field == "." || field.is_empty() {
+            "(top level)".to_string()
         } else {
             field
         };

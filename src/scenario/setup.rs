@@ -325,7 +325,7 @@ impl Setup {
                     } else {
                         format!("{field}.{p}")
                     };
-                    err(&field, e.to_string())
+                    err(&field, e.reason())
                 })?;
             controllers.push(ctrl);
         }

@@ -1,0 +1,129 @@
+//! The command line as a user meets it (issue "The command line a control engineer expects"):
+//! results on stdout, warnings and errors on stderr, and errors that name the flag or field
+//! once, in words. Runs the real binary with `assert_cmd`.
+
+mod common;
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+
+fn patwin() -> Command {
+    Command::cargo_bin("patwin").unwrap()
+}
+
+fn scenario(name: &str) -> String {
+    common::scenario_path(name).display().to_string()
+}
+
+#[test]
+fn results_go_to_stdout() {
+    patwin()
+        .args(["inspect", "--posture", "b"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("joint_1_s"));
+    patwin()
+        .args(["check", &scenario("pvaf")])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("ok:").and(predicate::str::contains("realistic")));
+    patwin()
+        .args(["analyze", "pasf", "--period", "2", "--rho", "0.01", "--points", "3"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("method").and(predicate::str::contains("ts 0.0001 s")));
+    patwin()
+        .args(["analyze", "sensitivity", "--control", "pvaf", "--points", "3"])
+        .assert()
+        .success()
+        .stdout(
+            predicate::str::contains("Mn (nominal inertia)")
+                .and(predicate::str::contains("180 deg at DC"))
+                .and(predicate::str::contains("SensitivityParams").not()),
+        );
+    patwin()
+        .args(["analyze", "stability", "--scenario", &scenario("pvaf")])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("phase margin").and(predicate::str::contains("largest stable DOB cutoff")));
+    patwin()
+        .args(["bench", &scenario("pvaf"), "--seconds", "0.05"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("per tick"));
+    patwin()
+        .args(["run", &scenario("pvaf"), "--duration", "0.05", "--no-record"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("pvaf"));
+}
+
+#[test]
+fn an_exact_zero_gain_is_written_as_zero_not_minus_300_db() {
+    patwin()
+        .args(["analyze", "pasf", "--period", "2", "--rho", "0.01", "--points", "3"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("zero").and(predicate::str::contains("-300.0000").not()));
+}
+
+#[test]
+fn flag_errors_name_the_flag_once() {
+    patwin()
+        .args(["analyze", "pasf", "--period", "0", "--rho", "1"])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("--period").and(predicate::str::contains("ts:").not()));
+    patwin()
+        .args(["analyze", "sensitivity", "--control", "foo"])
+        .assert()
+        .code(1)
+        .stderr(
+            predicate::str::contains("--control: unknown control type")
+                .and(predicate::str::contains("control.type").not()),
+        );
+}
+
+#[test]
+fn scenario_errors_name_the_field_once_and_json_syntax_by_line() {
+    let dir = common::temp_dir("cli-streams");
+    let mut j = common::json("pvaf");
+    j["control"]["type"] = serde_json::json!("foo");
+    let p = common::write_scenario(&dir, "type.json", j);
+    patwin()
+        .args(["check", p.to_str().unwrap()])
+        .assert()
+        .code(1)
+        .stderr(
+            predicate::str::contains("control.type: unknown control type")
+                .and(predicate::str::contains("control.type: control.type").not()),
+        );
+    let mut j = common::json("pvaf");
+    j["control"]["gains"]["ki"] = serde_json::json!([-1]);
+    let p = common::write_scenario(&dir, "ki.json", j);
+    patwin()
+        .args(["check", p.to_str().unwrap()])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("gains.ki: -1").and(predicate::str::contains("ki: gains.ki").not()));
+    let p = dir.join("syntax.json");
+    std::fs::write(&p, "{\"name\": \"x\",\n \"robot\": ").unwrap();
+    patwin()
+        .args(["check", p.to_str().unwrap()])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("json: EOF while parsing").and(predicate::str::contains("line 2")));
+}
+
+#[test]
+fn a_duration_past_the_scenario_says_what_happens() {
+    let mut j = common::json("pvaf");
+    j["duration_s"] = serde_json::json!(0.05);
+    let dir = common::temp_dir("cli-duration");
+    let p = common::write_scenario(&dir, "short.json", j);
+    patwin()
+        .args(["run", p.to_str().unwrap(), "--duration", "0.1", "--no-record"])
+        .assert()
+        .success()
+        .stderr(predicate::str::contains("runs past the scenario's duration_s"));
+}

@@ -127,3 +127,39 @@ fn a_duration_past_the_scenario_says_what_happens() {
         .success()
         .stderr(predicate::str::contains("runs past the scenario's duration_s"));
 }
+
+#[test]
+fn check_names_every_problem_of_a_file() {
+    let mut j = common::json("pvaf");
+    j["control"]["gains"]["ki"] = serde_json::json!([-1]);
+    j["control"]["gains"]["kd"] = serde_json::json!([-2]);
+    j["wall"]["stiffness_n_per_m"] = serde_json::json!(-5);
+    j["control"]["pasf"]["rho"] = serde_json::json!(-1);
+    j["verdict"] = serde_json::json!({"threshold": 2});
+    let dir = common::temp_dir("cli-check-all");
+    let p = common::write_scenario(&dir, "four.json", j);
+    let out = patwin().args(["check", p.to_str().unwrap()]).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("error:")).collect();
+    for field in [
+        "gains.ki: -1",
+        "gains.kd: -2",
+        "control.pasf.rho: -1",
+        "wall.stiffness_n_per_m",
+        "verdict.threshold: 2",
+    ] {
+        assert_eq!(
+            lines.iter().filter(|l| l.contains(field)).count(),
+            1,
+            "{field} once in:\n{err}"
+        );
+    }
+    assert_eq!(lines.len(), 5, "{err}");
+    // `run` stops at the first, in one line.
+    patwin()
+        .args(["run", p.to_str().unwrap(), "--no-record"])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("gains.ki").and(predicate::str::contains("gains.kd").not()));
+}

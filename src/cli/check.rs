@@ -15,7 +15,7 @@ pub struct CheckArgs {
 pub fn run(args: CheckArgs) -> anyhow::Result<i32> {
     let mut bad = 0;
     for path in &args.scenarios {
-        match Setup::from_file(path, None) {
+        match Setup::check_file(path) {
             Ok(s) => {
                 for w in s.scenario.warnings() {
                     eprintln!("warning: {}: {w}", path.display());
@@ -31,8 +31,10 @@ pub fn run(args: CheckArgs) -> anyhow::Result<i32> {
                     s.realism.profile
                 )
             }
-            Err(e) => {
-                eprintln!("error: {e}");
+            Err(all) => {
+                for e in all {
+                    eprintln!("error: {e}");
+                }
                 bad += 1;
             }
         }

@@ -112,25 +112,23 @@ pub struct JointControl {
 }
 
 impl JointControl {
-    /// Builds the pipeline; every bad parameter is an error naming it (e.g. `gains.g_dob`).
-    pub fn new(p: &JointParams) -> Result<Self, ControlError> {
-        let ts = positive("ts", p.ts)?;
-        let n = &p.nominal;
+    /// Every problem of `p` that its values show on their own (signs, cutoffs against the
+    /// Nyquist frequency, the PASF's ρ and order), all of them: an empty list when there is
+    /// none. [`JointControl::new`] refuses the first; a scenario check reports them all.
+    pub fn check(p: &JointParams) -> Vec<ControlError> {
+        let mut out = Vec::new();
+        let mut take = |r: Result<f64, ControlError>| {
+            if let Err(e) = r {
+                out.push(e);
+            }
+        };
+        let ts = match positive("ts", p.ts) {
+            Ok(ts) => ts,
+            Err(e) => return vec![e],
+        };
         let g = &p.gains;
         let s = &p.pasf;
-        let control = p.control;
-        let (startup_law, startup_mode) = match (control.is_pa(), p.pasf.startup) {
-            (true, super::params::Startup::ImpedanceForm) => {
-                (&super::law::IMPEDANCE_FORM, ControlType::Impedance)
-            }
-            _ => (law(control.startup()), control.startup()),
-        };
-        let pa_law = law(control);
-        let laws: &[&Law] = if control.is_pa() {
-            &[startup_law, pa_law]
-        } else {
-            &[pa_law]
-        };
+        let laws = Self::laws(p);
         for (name, v) in [
             ("gains.ki", g.ki),
             ("gains.kd", g.kd),
@@ -138,21 +136,69 @@ impl JointControl {
             ("gains.dv", g.dv),
             ("gains.kv", g.kv),
         ] {
-            non_negative(name, v)?;
+            take(non_negative(name, v));
         }
-        if laws.iter().any(|l| l.uses(Ctrl::Kf)) {
-            positive("gains.kf", g.kf)?;
+        if laws.iter().any(|l| l.uses(Ctrl::Kf)) && g.kf >= 0.0 {
+            take(positive("gains.kf", g.kf));
         }
-        if laws.iter().any(|l| l.uses(Ctrl::Cv)) && g.ki + g.kd <= 0.0 {
-            positive("gains.kd", g.kd)?;
+        if laws.iter().any(|l| l.uses(Ctrl::Cv)) && g.ki + g.kd <= 0.0 && g.ki >= 0.0 && g.kd >= 0.0 {
+            take(positive("gains.kd", g.kd));
         }
-        let needs_imp = laws.iter().any(|l| l.uses_impedance_gains());
-        if needs_imp {
-            positive("gains.mv", g.mv)?;
+        if laws.iter().any(|l| l.uses_impedance_gains()) {
+            take(positive("gains.mv", g.mv));
         }
+        take(cutoff("gains.g_pd", g.g_pd, ts));
+        take(cutoff("gains.g_dob", g.g_dob, ts));
+        take(cutoff("gains.g_rtob", g.g_rtob, ts));
+        take(positive("pasf.rho", s.rho));
+        take(positive("pasf.rho_startup", s.rho_startup));
+        take(non_negative("pasf.t_switch", s.t_switch));
+        take(positive("pasf.bumpless_tau", s.bumpless_tau));
+        if s.order == 0 || s.order > MAX_ORDER {
+            out.push(ControlError::Order {
+                param: "pasf.order".into(),
+                value: s.order,
+                max: MAX_ORDER,
+            });
+        }
+        out
+    }
+
+    /// The start-up law (with the type it reports) and the laws that run.
+    fn laws(p: &JointParams) -> Vec<&'static Law> {
+        let (startup_law, _) = Self::startup(p);
+        let pa_law = law(p.control);
+        if p.control.is_pa() {
+            vec![startup_law, pa_law]
+        } else {
+            vec![pa_law]
+        }
+    }
+
+    fn startup(p: &JointParams) -> (&'static Law, ControlType) {
+        match (p.control.is_pa(), p.pasf.startup) {
+            (true, super::params::Startup::ImpedanceForm) => {
+                (&super::law::IMPEDANCE_FORM, ControlType::Impedance)
+            }
+            _ => (law(p.control.startup()), p.control.startup()),
+        }
+    }
+
+    /// Builds the pipeline; every bad parameter is an error naming it (e.g. `gains.g_dob`):
+    /// the first of [`JointControl::check`]'s, then what the blocks themselves refuse.
+    pub fn new(p: &JointParams) -> Result<Self, ControlError> {
+        if let Some(e) = Self::check(p).into_iter().next() {
+            return Err(e);
+        }
+        let ts = p.ts;
+        let n = &p.nominal;
+        let g = &p.gains;
+        let s = &p.pasf;
+        let control = p.control;
+        let (startup_law, startup_mode) = Self::startup(p);
+        let pa_law = law(control);
+        let laws = Self::laws(p);
         let pd = PseudoDerivative::new(g.g_pd, ts).map_err(|e| e.named("gains.g_pd"))?;
-        cutoff("gains.g_dob", g.g_dob, ts)?;
-        cutoff("gains.g_rtob", g.g_rtob, ts)?;
         let dob = Dob::new(n.jn, n.ktn, n.gear_ratio, g.g_dob, n.current_limit, ts)?;
         let rtob = Rtob::new(
             n.jn,
@@ -164,17 +210,6 @@ impl JointControl {
             n.v_eps,
             ts,
         )?;
-        positive("pasf.rho", s.rho)?;
-        positive("pasf.rho_startup", s.rho_startup)?;
-        non_negative("pasf.t_switch", s.t_switch)?;
-        positive("pasf.bumpless_tau", s.bumpless_tau)?;
-        if s.order == 0 || s.order > MAX_ORDER {
-            return Err(ControlError::Order {
-                param: "pasf.order".into(),
-                value: s.order,
-                max: MAX_ORDER,
-            });
-        }
         let rho0 = s.rho_startup;
         let sep = || Separator::new(s.order, s.period, rho0, ts);
         let (sep_v, sep_f, sep_th) = (sep()?, sep()?, sep()?);

@@ -62,26 +62,65 @@ impl Setup {
         Self::build(scenario, path, duration)
     }
 
-    /// Builds a parsed scenario (`path` locates the URDF and names the file in errors).
+    /// Reads and builds `path`, or names every problem of it ([`Setup::build_all`]).
+    pub fn check_file(path: &Path) -> Result<Self, Vec<ScenarioError>> {
+        let scenario = load(path).map_err(|e| vec![e])?;
+        Self::build_all(scenario, path, None)
+    }
+
+    /// Builds a parsed scenario (`path` locates the URDF and names the file in errors); the
+    /// first problem is the error.
     pub fn build(
         scenario: Scenario,
         path: &Path,
         duration: Option<f64>,
     ) -> Result<Self, ScenarioError> {
+        Self::build_all(scenario, path, duration).map_err(|mut all| all.remove(0))
+    }
+
+    /// Builds a parsed scenario, or names every problem it can find, each field once: the
+    /// checks of independent fields all run (durations, scales, every joint's gains, the
+    /// realism block, events, verdict, record); a problem that leaves nothing to check after
+    /// it (an unreadable robot, an unknown joint, a wrong number of values) ends the list.
+    pub fn build_all(
+        scenario: Scenario,
+        path: &Path,
+        duration: Option<f64>,
+    ) -> Result<Self, Vec<ScenarioError>> {
+        let mut errs = Vec::new();
+        let built = Self::build_checked(scenario, path, duration, &mut errs);
+        if let Err(e) = built.as_ref() {
+            errs.push(e.clone());
+        }
+        // One line per field: the first reason found for it.
+        let mut seen = std::collections::HashSet::new();
+        errs.retain(|e| seen.insert(e.field.clone()));
+        match built {
+            Ok(s) if errs.is_empty() => Ok(s),
+            _ => Err(errs),
+        }
+    }
+
+    fn build_checked(
+        scenario: Scenario,
+        path: &Path,
+        duration: Option<f64>,
+        errs: &mut Vec<ScenarioError>,
+    ) -> Result<Self, ScenarioError> {
         let err = |field: &str, reason: String| ScenarioError::new(path, field, reason);
         let s = &scenario;
         let duration_s = duration.unwrap_or(s.duration_s);
         if !(duration_s > 0.0 && duration_s.is_finite()) {
-            return Err(err(
+            errs.push(err(
                 "duration_s",
                 format!("{duration_s} s must be a positive number"),
             ));
         }
         if !(s.ts_s > 0.0 && s.ts_s <= 0.01) {
-            return Err(err("ts_s", format!("{} s must be in (0, 0.01]", s.ts_s)));
+            errs.push(err("ts_s", format!("{} s must be in (0, 0.01]", s.ts_s)));
         }
         if s.name.trim().is_empty() || s.name.contains(['/', '\\']) {
-            return Err(err("name", "must be a non-empty file name".into()));
+            errs.push(err("name", "must be a non-empty file name".into()));
         }
         let dir = path.parent().unwrap_or(Path::new("."));
         let urdf = dir.join(&s.robot);
@@ -99,7 +138,13 @@ impl Setup {
         let realism = s
             .realism
             .resolve(n)
-            .map_err(|(field, reason)| err(&field, reason))?
+            .unwrap_or_else(|(field, reason)| {
+                // Go on with the ideal arm, to check the rest.
+                errs.push(err(&field, reason));
+                RealismSpec::profile(Profile::Ideal)
+                    .resolve(n)
+                    .expect("the ideal profile resolves")
+            })
             .with_gears(description.joints.iter().map(|j| {
                 j.motor
                     .gear_stiffness
@@ -127,7 +172,7 @@ impl Setup {
             ("twin.friction_scale", s.twin.friction_scale),
         ] {
             if !(v > 0.0 && v.is_finite()) {
-                return Err(err(field, format!("{v} must be > 0")));
+                errs.push(err(field, format!("{v} must be > 0")));
             }
         }
         for (i, j) in params.joints.iter_mut().enumerate() {
@@ -146,7 +191,7 @@ impl Setup {
                 let jl = nominal_diag_links[i];
                 let x = s.ts_s * (f.stiffness / jl).sqrt();
                 if x > 0.5 {
-                    return Err(err(
+                    errs.push(err(
                         &format!("realism.flexibility.stiffness_n_m_per_rad[{i}]"),
                         format!(
                             "{} N m/rad on a link of {jl:.3e} kg m² gives ts·√(k/J) = {x:.2}: \
@@ -167,7 +212,7 @@ impl Setup {
             ("nominal.friction_scale", s.nominal.friction_scale),
         ] {
             if !(v >= 0.0 && v.is_finite()) {
-                return Err(err(field, format!("{v} must be >= 0")));
+                errs.push(err(field, format!("{v} must be >= 0")));
             }
         }
         model.scale_masses(s.nominal.mass_scale);
@@ -316,20 +361,89 @@ impl Setup {
             };
             nominal_joints.push(params.nominal.clone());
             let held = !controlled.contains(&j);
-            let ctrl = JointControl::new(&params)
+            let named = |e: crate::control::ControlError| {
+                let p = e.param().to_string();
+                let field = if p.starts_with("pasf.") {
+                    format!("control.{p}")
+                } else {
+                    format!("{field}.{p}")
+                };
+                err(&field, e.reason())
+            };
+            let problems = JointControl::check(&params);
+            if !problems.is_empty() {
+                errs.extend(problems.into_iter().map(named));
+                continue;
+            }
+            match JointControl::new(&params)
                 .and_then(|c| if held { c.without_separation() } else { Ok(c) })
-                .map_err(|e| {
-                    let p = e.param().to_string();
-                    let field = if p.starts_with("pasf.") {
-                        format!("control.{p}")
-                    } else {
-                        format!("{field}.{p}")
-                    };
-                    err(&field, e.reason())
-                })?;
-            controllers.push(ctrl);
+            {
+                Ok(ctrl) => controllers.push(ctrl),
+                Err(e) => errs.push(named(e)),
+            }
         }
 
+        for (k, w) in s.events_s.iter().enumerate() {
+            if !(w[0] < w[1]) {
+                errs.push(err(
+                    &format!("events_s[{k}]"),
+                    "from must be before until".into(),
+                ));
+            }
+        }
+        let v = &s.verdict;
+        if !(v.threshold > 0.0 && v.threshold <= 1.0) {
+            errs.push(err(
+                "verdict.threshold",
+                format!("{} must be in (0, 1]", v.threshold),
+            ));
+        }
+        let objective_names = crate::sim::objectives::objective_names(c.control_type, &c.joints);
+        for (k, b) in v.bounds.iter().enumerate() {
+            if !(b.relative > 0.0 && b.relative <= 1.0) {
+                errs.push(err(
+                    &format!("verdict.bounds[{k}].relative"),
+                    format!("{} must be in (0, 1]", b.relative),
+                ));
+            }
+            if !objective_names.iter().any(|n| n.starts_with(&b.objective))
+                || b.objective.is_empty()
+            {
+                errs.push(err(
+                    &format!("verdict.bounds[{k}].objective"),
+                    format!(
+                        "'{}' names no objective of this scenario ({})",
+                        b.objective,
+                        objective_names.join(", ")
+                    ),
+                ));
+            }
+            if let Some(w) = &b.window
+                && w != "steady"
+                && w != "event"
+            {
+                errs.push(err(
+                    &format!("verdict.bounds[{k}].window"),
+                    format!("'{w}' must be \"steady\" or \"event\""),
+                ));
+            }
+            if b.why.trim().is_empty() {
+                errs.push(err(
+                    &format!("verdict.bounds[{k}].why"),
+                    "a bound other than the threshold needs its derivation".to_string(),
+                ));
+            }
+        }
+        if !(s.record.tf_rate_hz >= 100.0 && s.record.tf_rate_hz <= 1.0 / s.ts_s) {
+            errs.push(err(
+                "record.tf_rate_hz",
+                format!(
+                    "{} Hz must be in [100, {}]",
+                    s.record.tf_rate_hz,
+                    1.0 / s.ts_s
+                ),
+            ));
+        }
         // The environment.
         let environment = Environment::build(
             &mut twin,
@@ -348,67 +462,6 @@ impl Setup {
                 _ => 0.0,
             })
             .collect();
-        for (k, w) in s.events_s.iter().enumerate() {
-            if !(w[0] < w[1]) {
-                return Err(err(
-                    &format!("events_s[{k}]"),
-                    "from must be before until".into(),
-                ));
-            }
-        }
-        let v = &s.verdict;
-        if !(v.threshold > 0.0 && v.threshold <= 1.0) {
-            return Err(err(
-                "verdict.threshold",
-                format!("{} must be in (0, 1]", v.threshold),
-            ));
-        }
-        let objective_names = crate::sim::objectives::objective_names(c.control_type, &c.joints);
-        for (k, b) in v.bounds.iter().enumerate() {
-            if !(b.relative > 0.0 && b.relative <= 1.0) {
-                return Err(err(
-                    &format!("verdict.bounds[{k}].relative"),
-                    format!("{} must be in (0, 1]", b.relative),
-                ));
-            }
-            if !objective_names.iter().any(|n| n.starts_with(&b.objective))
-                || b.objective.is_empty()
-            {
-                return Err(err(
-                    &format!("verdict.bounds[{k}].objective"),
-                    format!(
-                        "'{}' names no objective of this scenario ({})",
-                        b.objective,
-                        objective_names.join(", ")
-                    ),
-                ));
-            }
-            if let Some(w) = &b.window
-                && w != "steady"
-                && w != "event"
-            {
-                return Err(err(
-                    &format!("verdict.bounds[{k}].window"),
-                    format!("'{w}' must be \"steady\" or \"event\""),
-                ));
-            }
-            if b.why.trim().is_empty() {
-                return Err(err(
-                    &format!("verdict.bounds[{k}].why"),
-                    "a bound other than the threshold needs its derivation".to_string(),
-                ));
-            }
-        }
-        if !(s.record.tf_rate_hz >= 100.0 && s.record.tf_rate_hz <= 1.0 / s.ts_s) {
-            return Err(err(
-                "record.tf_rate_hz",
-                format!(
-                    "{} Hz must be in [100, {}]",
-                    s.record.tf_rate_hz,
-                    1.0 / s.ts_s
-                ),
-            ));
-        }
         let commands = CommandGenerator::new(
             &s.commands,
             model.clone(),

@@ -120,7 +120,8 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
     let bar = show_progress.then(|| {
         let bar = indicatif::ProgressBar::new((duration * 1000.0).round() as u64);
         bar.set_style(
-            indicatif::ProgressStyle::with_template("{spinner} [{bar:40}] {msg} eta {eta}")
+            // Narrower than 80 columns: a line the terminal wraps is one the bar cannot clear.
+            indicatif::ProgressStyle::with_template("[{bar:30}] {msg} eta {eta}")
                 .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
                 .progress_chars("=> "),
         );
@@ -131,9 +132,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
         if let Some(bar) = &bar {
             bar.set_position((t * 1000.0) as u64);
             let rtf = t / started.elapsed().as_secs_f64().max(1e-9);
-            bar.set_message(format!(
-                "{t:.2} / {duration:.2} s simulated, {rtf:.1}x real time"
-            ));
+            bar.set_message(format!("{t:.1}/{duration:.1} s, {rtf:.1}x real time"));
         }
     };
     let summary = sim::run(

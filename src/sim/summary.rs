@@ -93,6 +93,38 @@ pub struct Summary {
     pub tick_us: Option<TickCost>,
 }
 
+/// Width the summary table keeps to (folding longer lines).
+pub const TABLE_WIDTH: usize = 80;
+
+/// `label` in a 13-column margin, then `text` folded at word boundaries to `width` columns,
+/// continuation lines indented to the margin.
+fn fold(label: &str, text: &str, width: usize) -> String {
+    let margin = 13;
+    let mut out = format!("{label:<margin$}");
+    let mut col = margin.max(label.len());
+    let mut first = true;
+    for word in text.split(' ') {
+        if !first && col + 1 + word.chars().count() > width {
+            out.push('\n');
+            out.push_str(&" ".repeat(margin));
+            col = margin;
+        } else if !first {
+            out.push(' ');
+            col += 1;
+        }
+        out.push_str(word);
+        col += word.chars().count();
+        first = false;
+    }
+    out.push('\n');
+    out
+}
+
+/// A joint name without its `joint_` prefix (`joint_1_s` -> `1_s`).
+fn short_joint(name: &str) -> &str {
+    name.strip_prefix("joint_").unwrap_or(name)
+}
+
 impl Summary {
     /// (passed, failed) objectives.
     pub fn verdict_counts(&self) -> (usize, usize) {
@@ -110,11 +142,14 @@ impl Summary {
     pub fn table(&self) -> String {
         use std::fmt::Write;
         let mut s = String::new();
-        let _ = writeln!(s, "scenario     {} ({})", self.scenario, self.control);
-        let _ = writeln!(
-            s,
-            "simulated    {:.3} s in {:.2} s wall ({} steps, {:.1}x real time)",
-            self.sim_seconds, self.wall_seconds, self.steps, self.realtime_factor
+        let mut line = |label: &str, text: &str| s.push_str(&fold(label, text, TABLE_WIDTH));
+        line("scenario", &format!("{} ({})", self.scenario, self.control));
+        line(
+            "simulated",
+            &format!(
+                "{:.3} s in {:.2} s wall ({} steps, {:.1}x real time)",
+                self.sim_seconds, self.wall_seconds, self.steps, self.realtime_factor
+            ),
         );
         let ending = match &self.ending {
             Ending::Completed => "completed".to_string(),
@@ -123,67 +158,74 @@ impl Summary {
             Ending::Interrupted => "interrupted".to_string(),
             Ending::Failed(r) => format!("failed: {r}"),
         };
-        let _ = writeln!(s, "ending       {ending}");
-        let _ = writeln!(s, "wall force   max {:.1} N", self.max_wall_force_n);
-        let _ = writeln!(s, "operator     max {:.1} N", self.max_operator_force_n);
+        line("ending", &ending);
+        line("wall force", &format!("max {:.1} N", self.max_wall_force_n));
+        line("operator", &format!("max {:.1} N", self.max_operator_force_n));
         match &self.protective_stop {
-            Some(t) => {
-                let _ = writeln!(
-                    s,
-                    "safety       STOP at {:.4} s: {} {:.1} N, {}",
+            Some(t) => line(
+                "safety",
+                &format!(
+                    "STOP at {:.4} s: {} {:.1} N, {}",
                     t.time_s, t.body, t.force_n, t.reason
-                );
-            }
-            None => {
-                let _ = writeln!(s, "safety       {}", self.safety.note);
-            }
+                ),
+            ),
+            None => line("safety", &self.safety.note),
         }
         if let Some(r) = &self.recording {
-            let _ = writeln!(
-                s,
-                "recording    {} ({:.1} MiB, {} messages, {} waits)",
-                r.path,
-                r.bytes as f64 / (1024.0 * 1024.0),
-                r.messages,
-                r.waits
+            line(
+                "recording",
+                &format!(
+                    "{} ({:.1} MiB, {} messages, {} waits)",
+                    r.path,
+                    r.bytes as f64 / (1024.0 * 1024.0),
+                    r.messages,
+                    r.waits
+                ),
             );
         }
         for w in &self.warnings {
-            let _ = writeln!(s, "warning      {w}");
+            line("warning", w);
+        }
+        for e in &self.estimators {
+            line(
+                "estimator",
+                &format!(
+                    "{}: RTOB {:.3} N m rms (max {:.3}); encoder PASF periodic {:.2e}, \
+                     aperiodic {:.2e} rad rms",
+                    short_joint(&e.joint),
+                    e.rtob_n_m.rms,
+                    e.rtob_n_m.max,
+                    e.position_periodic_rad.rms,
+                    e.position_aperiodic_rad.rms
+                ),
+            );
         }
         if !self.objectives.is_empty() {
             let _ = writeln!(
                 s,
-                "objectives   {:<52} {:>16} {:>9} {:>9} {:>6}  verdict",
-                "graded from truth:", "rms", "truth", "estimate", "limit"
+                "objectives, graded from the truth (rms error; relative: truth, estimate; limit)"
             );
             for o in &self.objectives {
                 let (rms, units) = match &o.task {
                     Some(t) => (t.rms_error, t.units),
                     None => (o.truth.rms_error, o.units),
                 };
+                let name = short_joint(&o.name).replace("(event ", "(ev ").replace(" s)", ")");
+                let rms = if rms != 0.0 && rms.abs() < 0.01 {
+                    format!("{rms:.2e}")
+                } else {
+                    format!("{rms:.4}")
+                };
                 let _ = writeln!(
                     s,
-                    "             {:<52} {:>11.4} {:<4} {:>9} {:>9} {:>5.1}%  {}",
-                    o.name,
+                    " {:<38} {:>9} {:<3} {:>6} {:>6} {:>5.1}% {}",
+                    name,
                     rms,
-                    units,
+                    units.replace("N m", "Nm"),
                     percent(o.truth.relative_rms_error),
                     percent(o.estimate.relative_rms_error),
                     100.0 * o.threshold,
                     o.verdict.label()
-                );
-            }
-            for e in &self.estimators {
-                let _ = writeln!(
-                    s,
-                    "estimators   {:<12} RTOB {:.3} N m rms (max {:.3}); PASF of the encoder: \
-                     periodic {:.2e} rad, aperiodic {:.2e} rad rms",
-                    e.joint,
-                    e.rtob_n_m.rms,
-                    e.rtob_n_m.max,
-                    e.position_periodic_rad.rms,
-                    e.position_aperiodic_rad.rms
                 );
             }
             let (pass, fail) = self.verdict_counts();

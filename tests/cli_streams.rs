@@ -163,3 +163,17 @@ fn check_names_every_problem_of_a_file() {
         .code(1)
         .stderr(predicate::str::contains("gains.ki").and(predicate::str::contains("gains.kd").not()));
 }
+
+#[test]
+fn the_run_summary_fits_80_columns() {
+    let out = patwin()
+        .args(["run", &scenario("force"), "--duration", "6", "--no-record"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("objectives"), "{text}");
+    for line in text.lines() {
+        assert!(line.chars().count() <= 80, "{} columns: {line}", line.chars().count());
+    }
+}

@@ -214,6 +214,8 @@ struct Run<'a> {
     startup: Vec<(f64, f64, String)>,
     /// Protective stop spans (s).
     stops: Vec<(f64, f64)>,
+    /// The scenario's aperiodic events `events_s` (s), kept clear of legends.
+    events: Vec<(f64, f64)>,
     wall_limit: Limit,
     operator_limit: Limit,
     task_units: bool,
@@ -356,6 +358,15 @@ impl<'a> Run<'a> {
             task,
             startup,
             stops,
+            events: scenario
+                .get("events_s")
+                .and_then(Value::as_array)
+                .map(|v| {
+                    v.iter()
+                        .filter_map(|e| Some((e.get(0)?.as_f64()?, e.get(1)?.as_f64()?)))
+                        .collect()
+                })
+                .unwrap_or_default(),
             wall_limit,
             operator_limit,
             task_units,
@@ -432,6 +443,7 @@ impl<'a> Run<'a> {
             lines,
             spans: self.shading(),
             x_range: Some((self.time[0], *self.time.last().unwrap())),
+            keep_clear: self.events.clone(),
             ..Default::default()
         }
     }

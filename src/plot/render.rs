@@ -107,6 +107,8 @@ pub struct Panel {
     pub x_log: bool,
     pub x_range: Option<(f64, f64)>,
     pub y_range: Option<(f64, f64)>,
+    /// x ranges the legend must not cover (the aperiodic events: the part worth seeing).
+    pub keep_clear: Vec<(f64, f64)>,
 }
 
 /// A figure: a title and panels on a grid of `cols` columns, filled row by row.
@@ -267,6 +269,11 @@ fn draw_panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, panel: &Panel) -> Ar
         }
     };
 
+    let clear_x: Vec<(f64, f64)> = panel
+        .keep_clear
+        .iter()
+        .map(|&(a, b)| (to_x(log, a), to_x(log, b)))
+        .collect();
     let mut chart = ChartBuilder::on(area)
         .caption(panel.title.clone(), (FONT, 17))
         .margin(10)
@@ -284,16 +291,7 @@ fn draw_panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, panel: &Panel) -> Ar
             format!("1e{}", v.round() as i64)
         }
     };
-    let fmt_lin = |v: &f64| {
-        let a = v.abs();
-        if a != 0.0 && !(1e-3..1e5).contains(&a) {
-            format!("{v:.1e}")
-        } else {
-            let s = format!("{v:.4}");
-            let s = s.trim_end_matches('0').trim_end_matches('.').to_string();
-            if s == "-0" { "0".into() } else { s }
-        }
-    };
+    let (fmt_x, fmt_y) = (tick_formatter(x1 - x0), tick_formatter(y1 - y0));
     let decades = (x1 - x0).round().max(1.0) as usize;
     let mut mesh = chart.configure_mesh();
     mesh.x_desc(panel.x_label.clone())
@@ -302,7 +300,7 @@ fn draw_panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, panel: &Panel) -> Ar
         .axis_desc_style((FONT, 14))
         .light_line_style(RGBColor(235, 235, 235))
         .bold_line_style(RGBColor(205, 205, 205))
-        .y_label_formatter(&fmt_lin)
+        .y_label_formatter(&fmt_y)
         .y_labels(7)
         .max_light_lines(1);
     if log {
@@ -311,7 +309,7 @@ fn draw_panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, panel: &Panel) -> Ar
             .max_light_lines(0);
     } else {
         mesh.x_labels(9)
-            .x_label_formatter(&fmt_lin)
+            .x_label_formatter(&fmt_x)
             .max_light_lines(1);
     }
     mesh.draw()?;
@@ -426,13 +424,70 @@ fn draw_panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, panel: &Panel) -> Ar
     if labelled {
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
+            .position(legend_corner(&data, &clear_x, (x0, x1, y0, y1)))
             .background_style(WHITE.mix(0.85))
             .border_style(RGBColor(160, 160, 160))
             .label_font((FONT, 13))
             .draw()?;
     }
     Ok(())
+}
+
+/// A tick label formatter for an axis spanning `span`: values within 1e-9 of the span of zero
+/// are 0 (no "-5.6e-17" from a tick computed as a sum), others have the digits the span needs.
+pub fn tick_formatter(span: f64) -> impl Fn(&f64) -> String {
+    move |v: &f64| {
+        let v = if v.abs() <= 1e-9 * span.abs() { 0.0 } else { *v };
+        let a = v.abs();
+        if a != 0.0 && !(1e-3..1e5).contains(&a) {
+            format!("{v:.1e}")
+        } else {
+            let s = format!("{v:.4}");
+            let s = s.trim_end_matches('0').trim_end_matches('.').to_string();
+            if s == "-0" { "0".into() } else { s }
+        }
+    }
+}
+
+/// The corner for the legend that hides the least: never over a `keep_clear` range (the event
+/// windows) when a corner is clear of them, and among those the one whose box (the outer 35 %
+/// of the width, 30 % of the height) holds the fewest data points; ties go to the upper right.
+pub fn legend_corner(
+    data: &[Vec<(f64, f64)>],
+    spans: &[(f64, f64)],
+    (x0, x1, y0, y1): (f64, f64, f64, f64),
+) -> SeriesLabelPosition {
+    let (w, h) = (0.35 * (x1 - x0), 0.30 * (y1 - y0));
+    let corners = [
+        (SeriesLabelPosition::UpperRight, x1 - w, x1, y1 - h, y1),
+        (SeriesLabelPosition::UpperLeft, x0, x0 + w, y1 - h, y1),
+        (SeriesLabelPosition::LowerRight, x1 - w, x1, y0, y0 + h),
+        (SeriesLabelPosition::LowerLeft, x0, x0 + w, y0, y0 + h),
+    ];
+    let cost = |&(_, a, b, c, d): &(SeriesLabelPosition, f64, f64, f64, f64)| -> u64 {
+        // A box over a span hides it even where no line runs.
+        let over_span = spans.iter().any(|&(s0, s1)| s0 < b && s1 > a);
+        let points: u64 = data
+            .iter()
+            .flatten()
+            .filter(|(x, y)| *x >= a && *x <= b && *y >= c && *y <= d)
+            .map(|(x, _)| {
+                if spans.iter().any(|&(s0, s1)| *x >= s0 && *x <= s1) {
+                    50
+                } else {
+                    1
+                }
+            })
+            .sum();
+        points + if over_span { 1_000_000 } else { 0 }
+    };
+    let mut best = &corners[0];
+    for c in &corners[1..] {
+        if cost(c) < cost(best) {
+            best = c;
+        }
+    }
+    best.0.clone()
 }
 
 /// Clips a polyline to the rectangle `(x0, x1, y0, y1)` (Liang-Barsky per segment): the pieces

@@ -258,14 +258,7 @@ pub fn comparison_table(ideal: &VerifyReport, realistic: &VerifyReport) -> Strin
         }
     }
     for (tag, rep) in [("ideal", ideal), ("realistic", realistic)] {
-        let _ = writeln!(
-            s,
-            "{tag}: {} of {} experiments pass; objectives: {} pass, {} fail",
-            rep.experiments.iter().filter(|e| e.passed).count(),
-            rep.experiments.len(),
-            rep.objectives_passed,
-            rep.objectives_failed
-        );
+        let _ = writeln!(s, "{tag}: {}", rep.count_line());
     }
     s
 }
@@ -333,14 +326,18 @@ impl VerifyReport {
                 let _ = writeln!(s, "{:<10} error: {err}", "");
             }
         }
-        let _ = writeln!(
-            s,
+        let _ = writeln!(s, "{}", self.count_line());
+        s
+    }
+
+    /// "9 of 9 experiments pass; objectives: 37 pass, 0 fail".
+    fn count_line(&self) -> String {
+        format!(
             "{} of {} experiments pass; objectives: {} pass, {} fail",
             self.experiments.iter().filter(|e| e.passed).count(),
             self.experiments.len(),
             self.objectives_passed,
             self.objectives_failed
-        );
-        s
+        )
     }
 }

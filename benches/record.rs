@@ -53,6 +53,10 @@ fn config(name: &str, controlled: usize, capacity: usize) -> RecorderConfig {
             },
             rgba: [0.5, 0.5, 0.5, 1.0],
         }],
+        contact_links: std::iter::once("base_link".to_string())
+            .chain((1..N_LINKS).map(|k| format!("link_{k}")))
+            .chain(["flange".to_string(), "tool0".to_string()])
+            .collect(),
         channel_capacity: capacity,
     }
 }
@@ -115,6 +119,8 @@ fn tick(i: u64, controlled: usize) -> Tick {
             wall_force: s(22, 0).abs(),
             operator_force: 0.0,
             protective_stop: false,
+            wall_at: Some(([s(23, 0), s(23, 1), s(23, 2)], 7)),
+            operator_at: None,
         },
         poses: i.is_multiple_of(10).then(|| Poses {
             links: (0..N_LINKS)

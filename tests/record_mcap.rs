@@ -86,6 +86,7 @@ fn config(name: &str, capacity: usize) -> RecorderConfig {
         link_names: LINKS.map(String::from).to_vec(),
         base_frame: "base_link".into(),
         scene: scene(0.5),
+        contact_links: LINKS.map(String::from).to_vec(),
         channel_capacity: capacity,
     }
 }
@@ -94,6 +95,10 @@ fn config(name: &str, capacity: usize) -> RecorderConfig {
 fn value(i: u64, signal: usize, j: usize) -> f64 {
     let t = i as f64 * 1e-4;
     (t * (signal as f64 + 1.0) + j as f64).sin() * (10.0 + signal as f64)
+}
+
+fn arr3(i: u64, signal: usize) -> [f64; 3] {
+    [value(i, signal, 0), value(i, signal, 1), value(i, signal, 2)]
 }
 
 fn arr(i: u64, signal: usize, n: usize) -> Values {
@@ -160,6 +165,10 @@ fn tick(i: u64, tf_every: u64) -> Tick {
             wall_force: value(i, 23, 0).abs(),
             operator_force: value(i, 24, 0).abs(),
             protective_stop: i >= 15_000,
+            // The wall on the probe (tool0) from tick 100, the operator on link 3 from tick
+            // 12 000; none before.
+            wall_at: (i >= 100).then(|| (arr3(i, 25), 7)),
+            operator_at: (i >= 12_000).then(|| (arr3(i, 26), 3)),
         },
         poses: i.is_multiple_of(tf_every).then(|| Poses {
             links: (0..LINKS.len()).map(|k| link_pose(i, k)).collect(),
@@ -384,6 +393,19 @@ fn two_seconds_at_10_khz_read_back_with_the_mcap_crate() {
         contact.column("wall_force").unwrap().values[3],
         value(3, 23, 0).abs()
     );
+    // Where the contacts are: the point (NaN without contact) and the link by name.
+    let (wall_point, wall_link) = (&contact.columns["wall_point"], &contact.text["wall_link"]);
+    assert!(wall_point.row(99).iter().all(|x| x.is_nan()));
+    assert_eq!(wall_link.get(99), "");
+    assert_eq!(wall_point.row(100), arr3(100, 25).as_slice());
+    assert_eq!(wall_link.get(100), "tool0");
+    let (op_point, op_link) = (
+        &contact.columns["operator_point"],
+        &contact.text["operator_link"],
+    );
+    assert_eq!(op_link.get(11_999), "");
+    assert_eq!(op_link.get(12_000), "link_3");
+    assert_eq!(op_point.row(19_999), arr3(19_999, 26).as_slice());
     assert!(pa.time_ns.windows(2).all(|w| w[1] - w[0] == TS_NS));
 
     let series = read_series(&path, topics::PA, "force_periodic").unwrap();
@@ -519,6 +541,10 @@ fn bad_ticks_are_refused() {
     let mut t = tick(12, 1);
     t.poses.as_mut().unwrap().links.pop();
     assert!(rec.push(t).is_err());
+    let mut t = tick(12, 1);
+    t.contact.operator_at = Some(([0.0; 3], LINKS.len() as u16));
+    let err = rec.push(t).unwrap_err().to_string();
+    assert!(err.contains("contact.operator_at names link 8"), "{err}");
     rec.push(tick(13, 1)).unwrap();
     assert_eq!(rec.finish().unwrap().ticks, 2);
 }

@@ -104,6 +104,8 @@ fn a_grasp_off_the_centre_of_mass_gives_the_joints_jt_f() {
     let tool = desc.tool();
     let tool_point = Point3::from(t.frame_pose(tool).translation.vector);
     let offset = Vector3::new(0.05, -0.04, 0.03);
+    // `offset_m` is in the frame of the link it names (tool0 here).
+    let tool_offset = t.frame_pose(tool).rotation.inverse() * offset;
     let direction = Vector3::new(0.6, -0.3, 0.8);
     let amplitude = 1e-3;
     let k = 75_000.0;
@@ -111,7 +113,8 @@ fn a_grasp_off_the_centre_of_mass_gives_the_joints_jt_f() {
     let params = OperatorParams {
         stiffness_n_per_m: k,
         damping_n_s_per_m: 0.0,
-        offset_m: offset.into(),
+        link: "tool0".into(),
+        offset_m: tool_offset.into(),
         touch: None,
         // sin(ω dt) = 1: the hand is `amplitude` along `direction` after the first step. The
         // ramp is over by then.

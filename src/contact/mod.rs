@@ -8,7 +8,7 @@ pub mod safety;
 pub mod truth;
 pub mod wall;
 
-use nalgebra::{Isometry3, Point3, Unit};
+use nalgebra::{Isometry3, Point3, Unit, Vector3};
 use rapier3d_f64::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -79,18 +79,51 @@ impl Default for SafetyParams {
     }
 }
 
+/// Where a body of the environment met the arm during one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactAt {
+    /// The centre of the contact (world, m): the contact points on the arm weighted by their
+    /// normal impulses (for a grasp, the grasped point).
+    pub point: Point3<f64>,
+    /// The link that carried the largest part of the contact: an index into
+    /// [`Environment::contact_names`] (the arm's links, then its frames; the probe is `tool0`).
+    pub link: u16,
+}
+
 /// What the environment measured in one step.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ContactForces {
-    /// Normal contact force between probe and wall (N).
+    /// Normal contact force between the wall and the arm (probe and link colliders, N).
     pub wall_n: f64,
-    /// Operator force on the arm (N).
+    /// Operator force on the arm (N): the palm's normal contact force on the probe and the
+    /// link colliders for a touch, the hand spring's force for a grasp.
     pub operator_n: f64,
+    /// Where the wall met the arm (`None` without contact).
+    pub wall_at: Option<ContactAt>,
+    /// Where the operator met the arm (`None` without contact).
+    pub operator_at: Option<ContactAt>,
+}
+
+/// A collider of the arm that takes part in contact.
+#[derive(Debug, Clone, Copy)]
+struct ArmCollider {
+    collider: ColliderHandle,
+    /// The link it is fixed to (0 = base).
+    link: usize,
+    /// Its name in [`Environment::contact_names`].
+    name: u16,
 }
 
 /// The wall, the operator and the safety monitor around one twin.
 pub struct Environment {
-    probe: ColliderHandle,
+    /// The arm's colliders that take part in contact, in link order; the probe after its
+    /// link's own collider.
+    arm: Vec<ArmCollider>,
+    /// Names of the places a contact can be on: the URDF links of the arm (index = link), then
+    /// its frames (`flange`, `tool0`, ...).
+    contact_names: Vec<String>,
+    /// The name of the place the operator's grasp holds (a grasp has no contact to read).
+    grasp_name: Option<u16>,
     wall: Option<Wall>,
     operator: Option<Operator>,
     monitors: Vec<(Monitor, bool)>,
@@ -98,9 +131,130 @@ pub struct Environment {
     forces: ContactForces,
 }
 
+/// The place `name` (a URDF link of the arm or a frame on one) of `desc`: its link, the pose of
+/// its frame in the link's frame and its index in the contact names (links, then frames).
+fn resolve_link(
+    desc: &RobotDescription,
+    name: &str,
+    field: &str,
+) -> Result<(usize, Isometry3<f64>, u16), ContactError> {
+    if let Some(i) = desc.links.iter().position(|l| l.name == name) {
+        return Ok((i, Isometry3::identity(), i as u16));
+    }
+    if let Some(k) = desc.frames.iter().position(|f| f.name == name) {
+        let f = &desc.frames[k];
+        return Ok((f.link, f.origin, (desc.links.len() + k) as u16));
+    }
+    let names: Vec<&str> = desc
+        .links
+        .iter()
+        .map(|l| l.name.as_str())
+        .chain(desc.frames.iter().map(|f| f.name.as_str()))
+        .collect();
+    Err(ContactError::invalid(
+        field,
+        format!(
+            "'{name}' is not a link of {} (links: {})",
+            desc.name,
+            names.join(", ")
+        ),
+    ))
+}
+
+/// Per environment body (wall or palm): the sums of one step's contacts with the arm.
+#[derive(Default)]
+struct Tally {
+    /// Σ of the pairs' normal impulses over dt (N).
+    force: f64,
+    /// Σ impulse · point and Σ impulse over the contact points.
+    weighted: Vector3<f64>,
+    impulse: f64,
+    /// Σ impulse per contact name.
+    per_name: smallvec::SmallVec<[(u16, f64); 4]>,
+}
+
+impl Tally {
+    fn add_point(&mut self, name: u16, point: &Point3<f64>, impulse: f64) {
+        self.weighted += point.coords * impulse;
+        self.impulse += impulse;
+        match self.per_name.iter_mut().find(|(n, _)| *n == name) {
+            Some((_, i)) => *i += impulse,
+            None => self.per_name.push((name, impulse)),
+        }
+    }
+
+    fn at(&self) -> Option<ContactAt> {
+        if !(self.impulse > 0.0) {
+            return None;
+        }
+        let (link, _) = self
+            .per_name
+            .iter()
+            .copied()
+            .fold((0, f64::NEG_INFINITY), |best, x| if x.1 > best.1 { x } else { best });
+        Some(ContactAt {
+            point: Point3::from(self.weighted / self.impulse),
+            link,
+        })
+    }
+}
+
+/// Calls `f(other collider, world point on the arm collider (m), force on the arm (N),
+/// normal impulse)` for every contact point with a non-zero impulse between the arm collider
+/// `arm` and another collider during the last step.
+pub(crate) fn for_each_contact(
+    world: &PhysicsWorld,
+    arm: ColliderHandle,
+    mut f: impl FnMut(ColliderHandle, Point3<f64>, Vector3<f64>, f64),
+) {
+    let Some(co) = world.colliders.get(arm) else {
+        return;
+    };
+    let dt = world.integration_parameters.dt;
+    let pose = convert::to_na_pose(co.position());
+    for pair in world.narrow_phase.contact_pairs_with(arm) {
+        let arm_first = pair.collider1 == arm;
+        let other = if arm_first {
+            pair.collider2
+        } else {
+            pair.collider1
+        };
+        // The normal points from collider 1 to collider 2: the contact pushes collider 1 along
+        // -normal and collider 2 along +normal.
+        let sign = if arm_first { -1.0 } else { 1.0 };
+        for m in pair.solver_manifolds() {
+            let normal = convert::to_na_vector(m.data.normal);
+            // A compound's manifold points are in its sub-shape's frame.
+            let sub = if arm_first {
+                m.subshape_pos1()
+            } else {
+                m.subshape_pos2()
+            }
+            .map(convert::to_na_pose);
+            for pt in &m.points {
+                if pt.data.impulse == 0.0 {
+                    continue;
+                }
+                let local = Point3::from(convert::to_na_vector(if arm_first {
+                    pt.local_p1
+                } else {
+                    pt.local_p2
+                }));
+                let p: Point3<f64> = match &sub {
+                    Some(s) => pose * (s * local),
+                    None => pose * local,
+                };
+                let force: Vector3<f64> = normal * (sign * pt.data.impulse / dt);
+                f(other, p, force, pt.data.impulse);
+            }
+        }
+    }
+}
+
 impl Environment {
     /// Adds the probe, the wall (hinged on joint `wall_joint`'s axis) and the operator to the
-    /// twin's world at its current posture.
+    /// twin's world at its current posture, and lets the arm's link colliders meet them (see
+    /// [`groups`]).
     pub fn build(
         twin: &mut Twin,
         desc: &RobotDescription,
@@ -113,19 +267,63 @@ impl Environment {
         // Tool pose in world at the initial posture.
         let tool_pose: Isometry3<f64> = twin.frame_pose(tool);
         let tool_point = Point3::from(tool_pose.translation.vector);
-        let arm_colliders: Vec<ColliderHandle> =
-            twin.handles().colliders.iter().flatten().copied().collect();
+        let contact_names: Vec<String> = desc
+            .links
+            .iter()
+            .map(|l| l.name.clone())
+            .chain(desc.frames.iter().map(|f| f.name.clone()))
+            .collect();
+        // The probe is `tool0`'s contact (a frame of every description).
+        let probe_name = (desc.links.len() + desc.frames.iter().position(|f| f.name == tool.name).unwrap_or(0)) as u16;
+        // Where the operator meets the arm: a point of a link (the tool0 frame's origin, the
+        // probe, by default).
+        let target = match &operator {
+            None => None,
+            Some(p) => {
+                let (link, frame, name) = resolve_link(desc, &p.link, "operator.link")?;
+                if !p.offset_m.iter().all(|x| x.is_finite()) {
+                    return Err(ContactError::invalid(
+                        "operator.offset_m",
+                        format!(
+                            "{:?} must be finite (m, in the frame of '{}')",
+                            p.offset_m, p.link
+                        ),
+                    ));
+                }
+                let local = frame * Point3::from(Vector3::from(p.offset_m));
+                let at_probe = name == probe_name && p.offset_m == [0.0; 3];
+                Some((link, local, name, at_probe))
+            }
+        };
+        let touch = operator.as_ref().is_some_and(|p| p.touch.is_some());
+        let touch_on_link = touch && target.is_some_and(|(.., at_probe)| !at_probe);
+        let dof = twin.dof();
+        let link_colliders: Vec<(usize, ColliderHandle)> = twin
+            .handles()
+            .colliders
+            .iter()
+            .enumerate()
+            .flat_map(|(i, cs)| cs.iter().map(move |&c| (i, c)))
+            .collect();
+        // The link colliders take part only when something can meet them (a wall or a palm);
+        // disabled colliders also leave the broad phase. Only the wrist links meet nothing but a
+        // palm on a link.
+        let meets = |link: usize| {
+            if groups::is_wrist(link, dof) {
+                touch_on_link
+            } else {
+                touch || wall.is_some()
+            }
+        };
         let world = twin.world_mut();
         world.integration_parameters.contact_softness = SpringCoefficients {
             natural_frequency: 2000.0,
             damping_ratio: 1.0,
         };
-        // The arm's links take no part in contact (see `groups::arm`): disabled colliders also
-        // leave the broad phase, which saves about 1 µs per step.
-        for &c in &arm_colliders {
+        for &(link, c) in &link_colliders {
             let collider = &mut world.colliders[c];
-            collider.set_collision_groups(groups::arm());
-            collider.set_enabled(false);
+            collider.set_collision_groups(groups::link(link, dof));
+            collider.set_enabled(meets(link));
         }
         // Massless, so it leaves the link's inertia exactly as the twin set it (the vendored
         // rapier skips massless colliders when it sums a body's mass properties; see
@@ -138,6 +336,25 @@ impl Environment {
                 .restitution(0.0)
                 .collision_groups(groups::probe()),
             Some(tool_body),
+        );
+        // In link order, the probe after its link's own collider.
+        let mut arm: Vec<ArmCollider> = link_colliders
+            .iter()
+            .filter(|&&(link, _)| meets(link))
+            .map(|&(link, collider)| ArmCollider {
+                collider,
+                link,
+                name: link as u16,
+            })
+            .collect();
+        let at = arm.partition_point(|a| a.link <= tool.link);
+        arm.insert(
+            at,
+            ArmCollider {
+                collider: probe,
+                link: tool.link,
+                name: probe_name,
+            },
         );
         let wall = match wall {
             None => None,
@@ -166,16 +383,26 @@ impl Environment {
                 )?)
             }
         };
-        let touchable = vec![probe];
-        let operator = match operator {
-            None => None,
-            Some(p) => Some(Operator::build(
-                twin.world_mut(),
-                p,
-                tool_point,
-                tool_body,
-                touchable,
-            )?),
+        let mut grasp_name = None;
+        let operator = match (operator, target) {
+            (Some(p), Some((link, local, name, _))) => {
+                let body = twin.handles().bodies[link];
+                let contact_point = twin.link_pose(link) * local;
+                // The palm meets the arm colliders that take part (see `groups`).
+                let touchable: Vec<ColliderHandle> = arm.iter().map(|a| a.collider).collect();
+                if p.grasp.is_some() {
+                    grasp_name = Some(name);
+                }
+                Some(Operator::build(
+                    twin.world_mut(),
+                    p,
+                    contact_point,
+                    body,
+                    touch_on_link,
+                    touchable,
+                )?)
+            }
+            _ => None,
         };
         let mut monitors = Vec::new();
         if let (Some(limit), true) = (safety.wall, wall.is_some()) {
@@ -185,7 +412,9 @@ impl Environment {
             monitors.push((Monitor::new("operator", limit), false));
         }
         Ok(Self {
-            probe,
+            arm,
+            contact_names,
+            grasp_name,
             wall,
             operator,
             monitors,
@@ -214,16 +443,39 @@ impl Environment {
     pub fn after_step(&mut self, twin: &mut Twin) -> Option<Trip> {
         let world = twin.world();
         let dt = world.integration_parameters.dt;
-        self.forces.wall_n = self
-            .wall
-            .as_ref()
-            .map(|w| force::normal_force(&world.narrow_phase, self.probe, w.collider, dt))
-            .unwrap_or(0.0);
+        // One pass over the arm's colliders and their contact pairs: the wall's force and
+        // where the wall and the palm met the arm.
+        let wall_c = self.wall.as_ref().map(|w| w.collider);
+        let palm_c = self.operator.as_ref().and_then(|o| o.palm_collider());
+        let (mut wall, mut palm) = (Tally::default(), Tally::default());
+        if wall_c.is_some() || palm_c.is_some() {
+            for a in &self.arm {
+                if let Some(w) = wall_c {
+                    wall.force += force::normal_force(&world.narrow_phase, a.collider, w, dt);
+                }
+                for_each_contact(world, a.collider, |other, p, _, impulse| {
+                    if Some(other) == wall_c {
+                        wall.add_point(a.name, &p, impulse);
+                    } else if Some(other) == palm_c {
+                        palm.add_point(a.name, &p, impulse);
+                    }
+                });
+            }
+        }
+        self.forces.wall_n = wall.force;
+        self.forces.wall_at = wall.at();
         self.forces.operator_n = self
             .operator
             .as_mut()
             .map(|o| o.after_step(world))
             .unwrap_or(0.0);
+        self.forces.operator_at = match (&self.operator, self.grasp_name) {
+            (Some(o), Some(name)) => o.grasp_wrench().map(|(_, point, _)| ContactAt {
+                point,
+                link: name,
+            }),
+            _ => palm.at(),
+        };
         if self.trip.is_some() {
             return None;
         }
@@ -249,6 +501,12 @@ impl Environment {
     /// Contact forces of the last step.
     pub fn forces(&self) -> ContactForces {
         self.forces
+    }
+
+    /// The names of the places a contact can be on ([`ContactAt::link`] indexes them): the
+    /// URDF links of the arm, base first, then its frames (the probe is `tool0`).
+    pub fn contact_names(&self) -> &[String] {
+        &self.contact_names
     }
 
     /// The protective stop, once tripped.

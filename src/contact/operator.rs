@@ -33,6 +33,9 @@ fn default_stiffness() -> f64 {
 fn default_damping() -> f64 {
     150.0
 }
+fn default_link() -> String {
+    crate::robot::description::TOOL_FRAME.to_string()
+}
 
 /// Scenario parameters of the operator: exactly one of `touch` and `grasp`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -44,8 +47,12 @@ pub struct OperatorParams {
     /// Hand damping (N s/m).
     #[serde(default = "default_damping")]
     pub damping_n_s_per_m: f64,
-    /// Where the hand meets the arm, relative to the tool0 position at the initial posture
-    /// (m, world axes).
+    /// The link the hand meets (a URDF link name: a link of the arm or a frame on one, such as
+    /// `flange`); by default `tool0`, where the hand meets the probe.
+    #[serde(default = "default_link")]
+    pub link: String,
+    /// Where on `link` the hand meets the arm: a point in that link's frame (m). A touch's palm
+    /// reaches it at `touch_time_s` (put it on the link's collision shape); a grasp holds it.
     #[serde(default)]
     pub offset_m: [f64; 3],
     /// A touch: push and let go.
@@ -95,11 +102,18 @@ pub struct Touch {
     /// Distance of the resting hand from the surface (m).
     #[serde(default = "default_standoff")]
     pub standoff_m: f64,
-    /// The operator walks along with the arm: the hand's path moves with the commanded tool
-    /// path (its displacement from the start), so that only the scripted push moves the hand
-    /// relative to the tool. Off: the hand's path is fixed in the world.
+    /// The operator walks along with the arm, so that only the scripted push moves the hand
+    /// relative to what it touches: at the tool, the hand's path moves with the commanded tool
+    /// path (its displacement from the start); on a link, the hand rides on the link (its path
+    /// moves and turns as the link has from its pose at the start; a palm pad keeps its
+    /// orientation). Off: the hand's path is fixed in the world.
     #[serde(default)]
     pub follow_tool_path: bool,
+    /// Touch with a fingertip, a ball of this radius (m), instead of the palm pad: for a spot
+    /// that a 10 cm palm cannot reach without meeting its neighbours first (a forearm between
+    /// its joint housings). The contact normal is then the arm's surface normal.
+    #[serde(default)]
+    pub finger_radius_m: Option<f64>,
 }
 
 /// Hold the arm and move it along an aperiodic path from `start_s`.
@@ -156,18 +170,25 @@ pub struct Operator {
     /// last step: the truth the graders map through Jᵀ.
     grasp_wrench: Option<(RigidBodyHandle, Point3<f64>, Vector3<f64>)>,
     last_shift: Vector3<f64>,
+    /// A touch on a link rides on it (when it follows the arm): the link's body and the
+    /// inverse of its pose at the start; the target of the last step.
+    ride: Option<(RigidBodyHandle, Isometry3<f64>)>,
+    ride_last: Option<Point3<f64>>,
     /// Pose of the touch pad in the hand's frame.
     pad: Option<nalgebra::Isometry3<f64>>,
 }
 
 impl Operator {
-    /// Builds the operator meeting the arm at `tool + offset`; `grasped` is the arm body a grasp
-    /// holds, `arm_colliders` the colliders a touch may meet.
+    /// Builds the operator meeting the arm at the world point `contact_point` (m, at the
+    /// initial posture) of the arm body `grasped` (the body a grasp holds); `arm_colliders` are
+    /// the colliders a touch may meet (for its contact force), and `on_link` says whether the
+    /// touch is on a link rather than at the tool's probe (see [`groups::hand`]).
     pub fn build(
         world: &mut PhysicsWorld,
         params: OperatorParams,
-        tool: Point3<f64>,
+        contact_point: Point3<f64>,
         grasped: RigidBodyHandle,
+        on_link: bool,
         arm_colliders: Vec<ColliderHandle>,
     ) -> Result<Self, ContactError> {
         if !(params.stiffness_n_per_m > 0.0) {
@@ -182,7 +203,6 @@ impl Operator {
                 "must be >= 0",
             ));
         }
-        let contact_point = tool + Vector3::from(params.offset_m);
         let mode = params.mode()?;
         let mut op = Self {
             params: params.clone(),
@@ -195,6 +215,8 @@ impl Operator {
             force_n: 0.0,
             grasp_wrench: None,
             last_shift: Vector3::zeros(),
+            ride: None,
+            ride_last: None,
             pad: None,
         };
         match &mode {
@@ -205,9 +227,18 @@ impl Operator {
                 speed_m_per_s,
                 hold_s,
                 standoff_m,
+                finger_radius_m,
                 ..
             }) => {
                 let d = Vector3::from(*direction);
+                if let Some(r) = finger_radius_m
+                    && !(*r > 0.0 && *r <= PAD_HALF_WIDTH)
+                {
+                    return Err(ContactError::invalid(
+                        "operator.touch.finger_radius_m",
+                        format!("{r} m must be in (0, {PAD_HALF_WIDTH}]"),
+                    ));
+                }
                 if !(d.norm() > 1e-9) {
                     return Err(ContactError::invalid(
                         "operator.direction",
@@ -254,17 +285,25 @@ impl Operator {
                             )
                         });
                 let pad = nalgebra::Isometry3::from_parts(nalgebra::Translation3::identity(), face);
+                let shape = match finger_radius_m {
+                    Some(r) => ColliderBuilder::ball(*r),
+                    None => ColliderBuilder::cuboid(PALM_RADIUS, PAD_HALF_WIDTH, PAD_HALF_WIDTH)
+                        .position(convert::pose(&pad)),
+                };
                 let collider = world.insert_collider(
-                    ColliderBuilder::cuboid(PALM_RADIUS, PAD_HALF_WIDTH, PAD_HALF_WIDTH)
-                        .position(convert::pose(&pad))
+                    shape
                         .density(0.0)
                         .friction(0.0)
                         .restitution(0.0)
-                        .collision_groups(groups::hand()),
+                        .collision_groups(groups::hand(on_link)),
                     Some(body),
                 );
+                if on_link {
+                    let pose = convert::to_na_pose(world.bodies[grasped].position());
+                    op.ride = Some((grasped, pose.inverse()));
+                }
                 op.palm = Some((body, collider));
-                op.pad = Some(pad);
+                op.pad = finger_radius_m.is_none().then_some(pad);
                 op.hand = start;
             }
             OperatorMode::Grasp(Grasp {
@@ -311,9 +350,12 @@ impl Operator {
                 speed_m_per_s,
                 hold_s,
                 standoff_m,
+                finger_radius_m,
                 ..
             }) => {
                 let d = Vector3::from(*direction).normalize();
+                // The hand's centre stops this far from the surface it touches.
+                let reach = finger_radius_m.unwrap_or(PALM_RADIUS);
                 // Distance travelled from the resting point: standoff to the surface, then depth.
                 let travel = standoff_m + depth_m;
                 let t0 = touch_time_s - standoff_m / speed_m_per_s;
@@ -328,7 +370,7 @@ impl Operator {
                 } else {
                     (travel - (t - t2) * speed_m_per_s).max(0.0)
                 };
-                self.contact_point - d * (PALM_RADIUS + standoff_m) + d * s
+                self.contact_point - d * (reach + standoff_m) + d * s
             }
             OperatorMode::Grasp(Grasp {
                 start_s,
@@ -387,8 +429,22 @@ impl Operator {
             Vector3::zeros()
         };
         self.last_shift = shift;
-        let target = self.hand_position(t + dt) + shift;
-        let target_vel = (target - (self.hand_position(t) + last_shift)) / dt;
+        let (target, target_vel) = match (follow, self.ride) {
+            // Riding on the touched link: the scripted path moved as the link has moved from
+            // where it was at the start.
+            (true, Some((body, start_inv))) => {
+                let moved = convert::to_na_pose(world.bodies[body].position()) * start_inv;
+                let target = moved * self.hand_position(t + dt);
+                let last = self.ride_last.unwrap_or_else(|| self.hand_position(t));
+                self.ride_last = Some(target);
+                (target, (target - last) / dt)
+            }
+            _ => {
+                let target = self.hand_position(t + dt) + shift;
+                let target_vel = (target - (self.hand_position(t) + last_shift)) / dt;
+                (target, target_vel)
+            }
+        };
         self.hand = target;
         if let Some((body, _)) = self.palm {
             let rb = &world.bodies[body];
@@ -444,9 +500,26 @@ impl Operator {
         }
     }
 
-    /// Pose of the touch pad in the hand's frame (touch only).
+    /// Pose of the touch pad in the hand's frame (a touch with the palm only).
     pub fn pad(&self) -> Option<nalgebra::Isometry3<f64>> {
         self.pad
+    }
+
+    /// Diameter of the ball that stands for the hand where there is no pad (m): the fingertip
+    /// of a touch with a finger, a 40 mm marker of a grasp.
+    pub fn marker_diameter(&self) -> f64 {
+        match &self.mode {
+            OperatorMode::Touch(Touch {
+                finger_radius_m: Some(r),
+                ..
+            }) => 2.0 * r,
+            _ => 0.04,
+        }
+    }
+
+    /// The palm pad's collider (touch only).
+    pub fn palm_collider(&self) -> Option<ColliderHandle> {
+        self.palm.map(|(_, c)| c)
     }
 
     /// True for a touch (palm pad), false for a grasp.

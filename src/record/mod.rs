@@ -119,6 +119,9 @@ pub struct RecorderConfig {
     pub base_frame: String,
     /// `/scene` at t = 0 (wall, operator body).
     pub scene: Vec<SceneEntity>,
+    /// The names `/contact`'s `wall_link` and `operator_link` take, indexed by the ticks'
+    /// [`ContactSample`] (the arm's URDF links, then its frames: `Environment::contact_names`).
+    pub contact_links: Vec<String>,
     /// Ticks the channel to the recorder thread holds before the loop has to wait.
     pub channel_capacity: usize,
 }
@@ -165,6 +168,7 @@ struct Shape {
     joints: usize,
     controlled: usize,
     links: usize,
+    contact_links: usize,
 }
 
 impl Recorder {
@@ -191,6 +195,7 @@ impl Recorder {
                 joints: cfg.joint_names.len(),
                 controlled: cfg.controlled_joints.len(),
                 links: cfg.link_names.len(),
+                contact_links: cfg.contact_links.len(),
             },
             waits: 0,
             ticks: 0,
@@ -275,6 +280,7 @@ impl Recorder {
             joints,
             controlled,
             links,
+            contact_links,
         } = self.shape;
         let j = &tick.joints;
         let c = &tick.command;
@@ -349,6 +355,20 @@ impl Recorder {
             if got != want {
                 return Err(self.invalid(format!(
                     "tick at {} ns: {field} has {got} values, expected {want}",
+                    tick.time_ns
+                )));
+            }
+        }
+        let names = contact_links;
+        for (field, at) in [
+            ("contact.wall_at", tick.contact.wall_at),
+            ("contact.operator_at", tick.contact.operator_at),
+        ] {
+            if let Some((_, link)) = at
+                && link as usize >= names
+            {
+                return Err(self.invalid(format!(
+                    "tick at {} ns: {field} names link {link} of {names} contact links",
                     tick.time_ns
                 )));
             }

@@ -69,12 +69,18 @@ pub struct Task {
     pub tool_position_command: [f64; 3],
 }
 
-/// `/contact`: ground-truth contact forces and the safety monitor's state.
+/// `/contact`: ground-truth contact forces, where they act, and the safety monitor's state.
+/// `*_point` is the centre of the contact (m, world; NaN without contact), `*_link` the URDF
+/// link that carried most of it (`tool0` for the probe; empty without contact).
 #[derive(Debug, Clone, Default, PartialEq, Encode)]
 pub struct Contact {
     pub wall_force: f64,
     pub operator_force: f64,
     pub protective_stop: bool,
+    pub wall_point: [f64; 3],
+    pub wall_link: String,
+    pub operator_point: [f64; 3],
+    pub operator_link: String,
 }
 
 /// A schema as stored in the MCAP file.

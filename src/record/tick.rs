@@ -65,12 +65,18 @@ pub struct TaskSample {
 /// Contact forces from the physics engine, topic `/contact`.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ContactSample {
-    /// Normal contact force between tool and wall (N, >= 0).
+    /// Normal contact force between the wall and the arm (N, >= 0).
     pub wall_force: f64,
     /// Force between the operator's hand and the arm (N, >= 0).
     pub operator_force: f64,
     /// True once the safety monitor has stopped the arm.
     pub protective_stop: bool,
+    /// Where the wall met the arm: the impulse-weighted centre of its contact points (m, world)
+    /// and the link that carried most of it (an index into
+    /// [`super::RecorderConfig::contact_links`]); `None` without contact.
+    pub wall_at: Option<([f64; 3], u16)>,
+    /// Where the operator met the arm (the grasped point for a grasp), likewise.
+    pub operator_at: Option<([f64; 3], u16)>,
 }
 
 /// One tick, stamped with simulation time.

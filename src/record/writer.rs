@@ -69,6 +69,9 @@ pub(crate) struct Sink {
     pa_msg: Pa,
     truth_msg: Pa,
     command_msg: Command,
+    contact_msg: Contact,
+    /// Names of the links a contact is on (`RecorderConfig::contact_links`).
+    contact_links: Vec<String>,
     tf_layout: TfLayout,
     tf_msg: FrameTransforms,
     scene: Vec<SceneEntity>,
@@ -165,6 +168,8 @@ impl Sink {
                 ..Pa::default()
             },
             command_msg: Command::default(),
+            contact_msg: Contact::default(),
+            contact_links: cfg.contact_links.clone(),
             tf_layout,
             tf_msg,
             scene: Vec::new(),
@@ -302,12 +307,31 @@ impl Sink {
         };
         self.write_msg(TASK, t, &msg)?;
 
-        let msg = Contact {
-            wall_force: tick.contact.wall_force,
-            operator_force: tick.contact.operator_force,
-            protective_stop: tick.contact.protective_stop,
+        let mut contact = std::mem::take(&mut self.contact_msg);
+        let c = &tick.contact;
+        contact.wall_force = c.wall_force;
+        contact.operator_force = c.operator_force;
+        contact.protective_stop = c.protective_stop;
+        let names = &self.contact_links;
+        let place = |at: Option<([f64; 3], u16)>, point: &mut [f64; 3], link: &mut String| {
+            link.clear();
+            match at {
+                Some((p, l)) => {
+                    *point = p;
+                    link.push_str(names.get(l as usize).map_or("", String::as_str));
+                }
+                None => *point = [f64::NAN; 3],
+            }
         };
-        self.write_msg(CONTACT, t, &msg)?;
+        place(c.wall_at, &mut contact.wall_point, &mut contact.wall_link);
+        place(
+            c.operator_at,
+            &mut contact.operator_point,
+            &mut contact.operator_link,
+        );
+        let result = self.write_msg(CONTACT, t, &contact);
+        self.contact_msg = contact;
+        result?;
 
         if let Some(poses) = &tick.poses {
             let mut tf = std::mem::take(&mut self.tf_msg);

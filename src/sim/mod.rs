@@ -146,6 +146,7 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
             link_names: link_names.clone(),
             base_frame: link_names[0].clone(),
             scene: scene(&setup),
+            contact_links: setup.environment.contact_names().to_vec(),
             channel_capacity: opts.channel_capacity.unwrap_or(4096),
         };
         match Recorder::start(cfg) {
@@ -473,7 +474,9 @@ fn scene(setup: &Setup) -> Vec<SceneEntity> {
             ),
             None => (
                 nalgebra::Isometry3::identity(),
-                SceneShape::Sphere { diameter: 0.04 },
+                SceneShape::Sphere {
+                    diameter: op.marker_diameter(),
+                },
             ),
         };
         out.push(SceneEntity {
@@ -571,6 +574,8 @@ fn make_tick(
             wall_force: forces.wall_n,
             operator_force: forces.operator_n,
             protective_stop: setup.twin.is_stopped(),
+            wall_at: forces.wall_at.map(|a| (a.point.coords.into(), a.link)),
+            operator_at: forces.operator_at.map(|a| (a.point.coords.into(), a.link)),
         },
         poses,
     }

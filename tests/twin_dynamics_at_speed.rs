@@ -1,4 +1,5 @@
-//! The twin's dynamics *at speed*: at 50 random states with every joint moving, the one-step
+//! The twin's dynamics *at speed*: at 50 random states with every joint moving (and 50 more
+//! with the wrist, joints 4-6, at up to 90 % of its velocity limits), the one-step
 //! acceleration of the rapier arm satisfies the nominal model's inverse dynamics
 //! `M(q) q̈ + C(q, q̇) q̇ + g(q) = τ − b q̇` (armature included) up to the integrator's own,
 //! computable O(dt) term. The vendored rapier rewrote the multibody mass matrix and Coriolis
@@ -77,15 +78,26 @@ impl Rng {
     }
 }
 
-/// One random state and torque: q 0.05 rad inside the limits, |q̇| up to 50 % of the velocity
-/// limit (every joint moving: at least 10 % of it), |τ| up to 20 % of the peak torque.
+/// One random state and torque: q 0.05 rad inside the limits, |q̇| a fraction of the velocity
+/// limit (see [`Speeds`]), |τ| up to 20 % of the peak torque.
 struct Sample {
     q: Vec<f64>,
     qd: Vec<f64>,
     tau: Vec<f64>,
 }
 
-fn samples(desc: &RobotDescription, seed: u64) -> Vec<Sample> {
+/// How fast the joints move, as fractions of their velocity limits.
+#[derive(Clone, Copy)]
+enum Speeds {
+    /// Every joint 10-50 %.
+    All,
+    /// The wrist (joints 4-6) at 50-90 %, joints 1-3 at 5-20 %: the wrist's own Coriolis,
+    /// centrifugal and gyroscopic terms dominate the step (R, B and T up to 4.7, 6.3 and
+    /// 7.9 rad/s; dt·max|q̇| stays below rapier's 1e-3 energy-guard threshold).
+    Wrist,
+}
+
+fn samples(desc: &RobotDescription, seed: u64, speeds: Speeds) -> Vec<Sample> {
     let mut rng = Rng(seed);
     (0..STATES)
         .map(|_| {
@@ -94,9 +106,14 @@ fn samples(desc: &RobotDescription, seed: u64) -> Vec<Sample> {
                 qd: vec![],
                 tau: vec![],
             };
-            for j in &desc.joints {
+            for (i, j) in desc.joints.iter().enumerate() {
                 s.q.push(rng.uniform(j.lower + 0.05, j.upper - 0.05));
-                let v = rng.uniform(0.1, 0.5) * j.velocity_limit;
+                let (lo, hi) = match (speeds, i >= 3) {
+                    (Speeds::All, _) => (0.1, 0.5),
+                    (Speeds::Wrist, true) => (0.5, 0.9),
+                    (Speeds::Wrist, false) => (0.05, 0.2),
+                };
+                let v = rng.uniform(lo, hi) * j.velocity_limit;
                 s.qd.push(if rng.next() & 1 == 0 { v } else { -v });
                 let peak = j.motor.peak_torque();
                 s.tau.push(rng.uniform(-0.2 * peak, 0.2 * peak));
@@ -128,6 +145,10 @@ struct Report {
     /// max over states of ‖r − dt B a‖∞ / ‖dt K a‖∞: how far rapier's linearisation is from the
     /// exact derivative (1 would be exact).
     linearisation_ratio: f64,
+    /// Per joint: max over states of |r_i − dt (B a)_i| / bound_i, and of the Coriolis,
+    /// centrifugal and gyroscopic torque |C(q, q̇) q̇|_i (N m) the reference carries.
+    joint_bound_ratio: Vec<f64>,
+    joint_coriolis: Vec<f64>,
 }
 
 /// h(q, q̇) − g(q) = C(q, q̇) q̇ of the nominal model.
@@ -206,6 +227,15 @@ fn one_step(
 const GAMMA: f64 = 2.0;
 
 fn check(twin_desc: &RobotDescription, reference: Reference, seed: u64) -> Report {
+    check_with(twin_desc, reference, seed, Speeds::All)
+}
+
+fn check_with(
+    twin_desc: &RobotDescription,
+    reference: Reference,
+    seed: u64,
+    speeds: Speeds,
+) -> Report {
     let desc = load();
     let model = NominalModel::new(&desc).unwrap();
     let dt = TwinParams::from_description(&desc).ts;
@@ -214,8 +244,12 @@ fn check(twin_desc: &RobotDescription, reference: Reference, seed: u64) -> Repor
     let mut twin2 = twin(twin_desc, dt / 2.0);
     let b = DVector::from_iterator(n, desc.joints.iter().map(|j| j.viscous_friction));
     let bmax = b.amax();
-    let mut rep = Report::default();
-    for s in samples(&desc, seed) {
+    let mut rep = Report {
+        joint_bound_ratio: vec![0.0; n],
+        joint_coriolis: vec![0.0; n],
+        ..Report::default()
+    };
+    for s in samples(&desc, seed, speeds) {
         let (q, tau, a) = one_step(&mut twin1, twin_desc, &s);
         let (q2, tau2, a2) = one_step(&mut twin2, twin_desc, &s);
         // The angles to rounding (each twin adds a displacement to its own last angles).
@@ -244,7 +278,10 @@ fn check(twin_desc: &RobotDescription, reference: Reference, seed: u64) -> Repor
             let eps = 1e-15 * qd.amax().max(1.0) / dt * m.row(i).abs().sum()
                 + 1e-9 * (tau[i].abs() + h[i].abs() + (&m * &a)[i].abs() + 1e-3);
             let bound = GAMMA * dt * k.row(i).abs().sum() * amax + eps;
-            rep.bound_ratio = rep.bound_ratio.max((r[i] - ba[i]).abs() / bound);
+            let ratio = (r[i] - ba[i]).abs() / bound;
+            rep.bound_ratio = rep.bound_ratio.max(ratio);
+            rep.joint_bound_ratio[i] = rep.joint_bound_ratio[i].max(ratio);
+            rep.joint_coriolis[i] = rep.joint_coriolis[i].max(c[i].abs());
             rep.residual = rep.residual.max(r[i].abs());
             rep.coriolis_step_term = rep.coriolis_step_term.max(ka[i].abs());
         }
@@ -304,5 +341,52 @@ fn the_check_fails_for_a_link_mass_one_percent_off() {
         let rep = check(&twin_desc, Reference::Full, 1);
         eprintln!("link {link} mass +1 %: {rep:?}");
         assert!(rep.bound_ratio > 1.0, "link {link}: {rep:?}");
+    }
+}
+
+/// The wrist at speed: joints 4-6 at 50-90 % of their velocity limits (the proximal joints
+/// slow), against the same bounds. The wrist's links are light (0.56, 0.16 and 0.14 kg), so its
+/// Coriolis, centrifugal and gyroscopic torques are small in N m (up to about 0.015 N m on
+/// joint 4), but the check resolves them on each wrist joint: without them every wrist joint's
+/// residual exceeds its bound several times (`the_wrist_check_fails_without_the_coriolis_term`),
+/// and so does a wrist link whose mass and inertia are 1 % off.
+#[test]
+fn the_wrist_at_speed_matches_the_inverse_dynamics_within_the_integrators_term() {
+    let desc = load();
+    for seed in [3u64, 4] {
+        let rep = check_with(&desc, Reference::Full, seed, Speeds::Wrist);
+        eprintln!("wrist, seed {seed}: {rep:?}");
+        assert!(
+            rep.bound_ratio <= 1.0,
+            "seed {seed}: residual beyond the integrator's bound: {rep:?}"
+        );
+        assert!(
+            rep.richardson_ratio <= 1.0,
+            "seed {seed}: extrapolated residual beyond its O(dt²) bound: {rep:?}"
+        );
+    }
+}
+
+#[test]
+fn the_wrist_check_fails_without_the_coriolis_term() {
+    let rep = check_with(&load(), Reference::WithoutCoriolis, 3, Speeds::Wrist);
+    eprintln!("wrist without Coriolis: {rep:?}");
+    // Each wrist joint on its own, not only the arm as a whole.
+    for (i, &r) in rep.joint_bound_ratio.iter().enumerate().skip(3) {
+        assert!(r > 1.0, "joint {}: {r} within the bound: {rep:?}", i + 1);
+    }
+}
+
+#[test]
+fn the_wrist_check_fails_for_a_wrist_link_one_percent_off() {
+    for link in [4, 5, 6] {
+        let mut twin_desc = load();
+        let l = &mut twin_desc.links[link];
+        l.mass *= 1.01;
+        l.inertia *= 1.01;
+        let rep = check_with(&twin_desc, Reference::Full, 3, Speeds::Wrist);
+        eprintln!("wrist, link {link} mass +1 %: {rep:?}");
+        let wrist = rep.joint_bound_ratio[3..].iter().fold(0.0f64, |a, &b| a.max(b));
+        assert!(wrist > 1.0, "link {link}: {rep:?}");
     }
 }

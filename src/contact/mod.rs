@@ -54,6 +54,14 @@ impl ContactError {
 /// Radius of the probe ball at `tool0` that touches the wall (m).
 pub const PROBE_RADIUS: f64 = 0.01;
 
+/// How close two colliders come before the engine gives them a contact (m): rapier's default is
+/// 20 mm (0.02 of its 1 m length unit), made for 60 Hz steps. At 10 kHz nothing here closes a gap
+/// faster than 1 m/s, 0.1 mm per step, and every contact point on the arm is a constraint on its
+/// multibody in the solver (about 1 µs each): with 20 mm, a fingertip pressing the forearm
+/// made speculative contacts with the three links around it and cost 4 µs per step. Contacts
+/// that touch are the same with either margin (the bundled experiments are bit-identical).
+pub const PREDICTION_DISTANCE: f64 = 1e-3;
+
 /// Contact-force limits per body; `None` switches a body's monitor off.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -320,6 +328,8 @@ impl Environment {
             natural_frequency: 2000.0,
             damping_ratio: 1.0,
         };
+        let ip = &mut world.integration_parameters;
+        ip.normalized_prediction_distance = PREDICTION_DISTANCE / ip.length_unit;
         for &(link, c) in &link_colliders {
             let collider = &mut world.colliders[c];
             collider.set_collision_groups(groups::link(link, dof));

@@ -78,6 +78,21 @@ fn unknown_key() {
 }
 
 #[test]
+fn unknown_operator_link() {
+    let d = temp_dir("bad-link");
+    let mut j = json("pvai");
+    j["operator"]["link"] = json!("forearm");
+    let p = write_scenario(&d, "unknown_link.json", j);
+    assert_rejected(&p, "operator.link");
+    // The line lists the links that would do.
+    let (_, err) = patwin(&["check", p.to_str().unwrap()]);
+    assert!(
+        err.contains("'forearm'") && err.contains("link_3_u") && err.contains("tool0"),
+        "{err}"
+    );
+}
+
+#[test]
 fn unknown_control_type() {
     let d = temp_dir("bad-type-name");
     let mut j = json("pvaf");

@@ -135,7 +135,15 @@ fn joint1_push(name: &str) -> (f64, Ending) {
     s.commands
         .position_periodic
         .insert("arc".into(), vec![wave]);
-    let touch = s.operator.as_mut().unwrap().touch.as_mut().unwrap();
+    // At the tool (the bundled pvai and position press the forearm): their earlier palm
+    // touch, walking along with the tool path.
+    let op = s.operator.as_mut().unwrap();
+    op.link = "tool0".into();
+    op.offset_m = [0.0; 3];
+    let touch = op.touch.as_mut().unwrap();
+    touch.finger_radius_m = None;
+    touch.standoff_m = if name == "pvai" { 0.02 } else { 0.03 };
+    touch.hold_s = if name == "pvai" { 0.5 } else { 1.5 };
     touch.direction = [0.0, 1.0, 0.0];
     touch.depth_m = 0.005;
     touch.touch_time_s = 16.0;
@@ -172,9 +180,10 @@ fn a_lowered_limit_trips_the_protective_stop_and_it_is_recorded() {
         .unwrap()
         .touch_time_s = 2.0;
     s.duration_s = 4.0;
+    // The fingertip presses the forearm with about 16 N (8 mm at 2 N/mm): above 8 N for 0.2 s.
     s.safety.operator = Some(ForceLimit {
         transient_n: 30.0,
-        quasi_static_n: 20.0,
+        quasi_static_n: 8.0,
         quasi_static_s: 0.2,
     });
     let out = dir.join("trip.mcap");
@@ -183,9 +192,9 @@ fn a_lowered_limit_trips_the_protective_stop_and_it_is_recorded() {
     assert_eq!(summary.protective_stops, 1);
     let trip = summary.protective_stop.as_ref().unwrap();
     assert_eq!(trip.body, "operator");
-    // The hand sets off at 0 s (standoff 0.1 m at 0.05 m/s) and the circling tool runs into it
-    // before the scripted 2 s: the trip comes with the first contact.
-    assert!(trip.time_s > 1.0 && trip.time_s < 3.5, "{trip:?}");
+    // The fingertip rides on the forearm and reaches it at the scripted 2 s; it passes 8 N
+    // 4 mm later (0.4 s at 0.01 m/s), and the stop comes 0.2 s after that.
+    assert!(trip.time_s > 2.4 && trip.time_s < 2.8, "{trip:?}");
     // After the stop the currents are zero.
     assert!(x.last().unwrap().stop);
     // Recorded in /contact.

@@ -62,6 +62,32 @@ pub const PROBE_RADIUS: f64 = 0.01;
 /// that touch are the same with either margin (the bundled experiments are bit-identical).
 pub const PREDICTION_DISTANCE: f64 = 1e-3;
 
+/// The length unit of the physics world once it has an environment (m; rapier's default is
+/// 1 m). Rapier's broad phase fattens every collider's box by 0.04 length units and pairs two
+/// colliders whose fattened boxes overlap: at 1 m up to 80 mm apart, and the narrow phase then
+/// queries every such pair every step (a fingertip on the forearm had pairs with five links).
+/// At 1/8 m the skin is 5 mm (the tool moves 0.1 mm per step); a power of two, so that
+/// [`set_length_unit`] keeps every other tolerance to the bit.
+pub const LENGTH_UNIT: f64 = 0.125;
+
+/// Sets rapier's length unit to `unit` (m) and scales its normalized tolerances by the inverse
+/// ratio, so that every length and speed the solver uses stays what it was (allowed
+/// penetration, prediction distance, corrective and maximum velocities, contact recycling):
+/// only the broad phase's skin changes. Exact when the ratio is a power of two.
+pub fn set_length_unit(ip: &mut IntegrationParameters, unit: f64) {
+    let k = ip.length_unit / unit;
+    ip.normalized_allowed_linear_error *= k;
+    ip.normalized_prediction_distance *= k;
+    ip.normalized_contact_recycle_distance *= k;
+    if ip.normalized_max_corrective_velocity != f64::MAX {
+        ip.normalized_max_corrective_velocity *= k;
+    }
+    if ip.normalized_max_linear_velocity != f64::MAX {
+        ip.normalized_max_linear_velocity *= k;
+    }
+    ip.length_unit = unit;
+}
+
 /// Contact-force limits per body; `None` switches a body's monitor off.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -112,6 +138,15 @@ pub struct ContactForces {
     pub operator_at: Option<ContactAt>,
 }
 
+/// The sum of one step's contact forces on one link: force (N) and moment about the world
+/// origin (N m), world axes.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LinkWrench {
+    pub link: usize,
+    pub force: Vector3<f64>,
+    pub moment: Vector3<f64>,
+}
+
 /// A collider of the arm that takes part in contact.
 #[derive(Debug, Clone, Copy)]
 struct ArmCollider {
@@ -132,6 +167,11 @@ pub struct Environment {
     contact_names: Vec<String>,
     /// The name of the place the operator's grasp holds (a grasp has no contact to read).
     grasp_name: Option<u16>,
+    /// The contacts of the last step summed per link (one entry per link in `arm`, in its
+    /// order), read by [`Environment::after_step`] for the truth torques, and the twin's step
+    /// count they belong to.
+    link_wrenches: Vec<LinkWrench>,
+    wrenches_at_step: Option<u64>,
     wall: Option<Wall>,
     operator: Option<Operator>,
     monitors: Vec<(Monitor, bool)>,
@@ -207,13 +247,25 @@ impl Tally {
     }
 }
 
-/// Calls `f(other collider, world point on the arm collider (m), force on the arm (N),
-/// normal impulse)` for every contact point with a non-zero impulse between the arm collider
-/// `arm` and another collider during the last step.
-pub(crate) fn for_each_contact(
+/// One contact of an arm collider during the last step, as [`visit_contacts`] reports it.
+pub(crate) enum Contact {
+    /// A contact pair: the sum of its normal impulses (N s), as the engine reports it.
+    Pair(f64),
+    /// A contact point with a non-zero impulse: the world point on the arm collider (m), the
+    /// force on the arm (N, world) and the normal impulse (N s).
+    Point {
+        point: Point3<f64>,
+        force: Vector3<f64>,
+        impulse: f64,
+    },
+}
+
+/// Calls `f(other collider, contact)` for every contact pair of the arm collider `arm` during
+/// the last step, then for each of its contact points with a non-zero impulse.
+pub(crate) fn visit_contacts(
     world: &PhysicsWorld,
     arm: ColliderHandle,
-    mut f: impl FnMut(ColliderHandle, Point3<f64>, Vector3<f64>, f64),
+    mut f: impl FnMut(ColliderHandle, Contact),
 ) {
     let Some(co) = world.colliders.get(arm) else {
         return;
@@ -227,6 +279,7 @@ pub(crate) fn for_each_contact(
         } else {
             pair.collider1
         };
+        f(other, Contact::Pair(pair.total_impulse_magnitude()));
         // The normal points from collider 1 to collider 2: the contact pushes collider 1 along
         // -normal and collider 2 along +normal.
         let sign = if arm_first { -1.0 } else { 1.0 };
@@ -248,12 +301,19 @@ pub(crate) fn for_each_contact(
                 } else {
                     pt.local_p2
                 }));
-                let p: Point3<f64> = match &sub {
+                let point: Point3<f64> = match &sub {
                     Some(s) => pose * (s * local),
                     None => pose * local,
                 };
                 let force: Vector3<f64> = normal * (sign * pt.data.impulse / dt);
-                f(other, p, force, pt.data.impulse);
+                f(
+                    other,
+                    Contact::Point {
+                        point,
+                        force,
+                        impulse: pt.data.impulse,
+                    },
+                );
             }
         }
     }
@@ -329,6 +389,7 @@ impl Environment {
             damping_ratio: 1.0,
         };
         let ip = &mut world.integration_parameters;
+        set_length_unit(ip, LENGTH_UNIT);
         ip.normalized_prediction_distance = PREDICTION_DISTANCE / ip.length_unit;
         for &(link, c) in &link_colliders {
             let collider = &mut world.colliders[c];
@@ -398,9 +459,7 @@ impl Environment {
             (Some(p), Some((link, local, name, _))) => {
                 let body = twin.handles().bodies[link];
                 let contact_point = twin.link_pose(link) * local;
-                // The palm meets the arm colliders that take part (see `groups`).
-                let touchable: Vec<ColliderHandle> = arm.iter().map(|a| a.collider).collect();
-                if p.grasp.is_some() {
+                        if p.grasp.is_some() {
                     grasp_name = Some(name);
                 }
                 Some(Operator::build(
@@ -409,7 +468,6 @@ impl Environment {
                     contact_point,
                     body,
                     touch_on_link,
-                    touchable,
                 )?)
             }
             _ => None,
@@ -421,7 +479,19 @@ impl Environment {
         if let (Some(limit), true) = (safety.operator, operator.is_some()) {
             monitors.push((Monitor::new("operator", limit), false));
         }
+        let mut link_wrenches: Vec<LinkWrench> = Vec::new();
+        for a in &arm {
+            if link_wrenches.last().is_none_or(|w| w.link != a.link) {
+                link_wrenches.push(LinkWrench {
+                    link: a.link,
+                    force: Vector3::zeros(),
+                    moment: Vector3::zeros(),
+                });
+            }
+        }
         Ok(Self {
+            link_wrenches,
+            wrenches_at_step: None,
             arm,
             contact_names,
             grasp_name,
@@ -452,32 +522,14 @@ impl Environment {
     /// the first time a limit is exceeded (then the twin is stopped and the grasp released).
     pub fn after_step(&mut self, twin: &mut Twin) -> Option<Trip> {
         let world = twin.world();
-        let dt = world.integration_parameters.dt;
-        // One pass over the arm's colliders and their contact pairs: the wall's force and
-        // where the wall and the palm met the arm.
-        let wall_c = self.wall.as_ref().map(|w| w.collider);
-        let palm_c = self.operator.as_ref().and_then(|o| o.palm_collider());
-        let (mut wall, mut palm) = (Tally::default(), Tally::default());
-        if wall_c.is_some() || palm_c.is_some() {
-            for a in &self.arm {
-                if let Some(w) = wall_c {
-                    wall.force += force::normal_force(&world.narrow_phase, a.collider, w, dt);
-                }
-                for_each_contact(world, a.collider, |other, p, _, impulse| {
-                    if Some(other) == wall_c {
-                        wall.add_point(a.name, &p, impulse);
-                    } else if Some(other) == palm_c {
-                        palm.add_point(a.name, &p, impulse);
-                    }
-                });
-            }
-        }
+        let (wall, palm) = self.read_contacts(world);
+        self.wrenches_at_step = Some(twin.steps());
         self.forces.wall_n = wall.force;
         self.forces.wall_at = wall.at();
         self.forces.operator_n = self
             .operator
             .as_mut()
-            .map(|o| o.after_step(world))
+            .map(|o| o.after_step(palm.force))
             .unwrap_or(0.0);
         self.forces.operator_at = match (&self.operator, self.grasp_name) {
             (Some(o), Some(name)) => o.grasp_wrench().map(|(_, point, _)| ContactAt {
@@ -506,6 +558,63 @@ impl Environment {
             }
         }
         None
+    }
+
+    /// One pass over the arm's colliders in contact and their contact pairs after a step: the
+    /// wall's and the palm's normal forces (each pair's impulses over the step, summed in the
+    /// arm's collider order), where they met the arm, and every contact's force at its point
+    /// summed per link into `link_wrenches` for the truth torques.
+    fn read_contacts(&mut self, world: &PhysicsWorld) -> (Tally, Tally) {
+        let dt = world.integration_parameters.dt;
+        let wall_c = self.wall.as_ref().map(|w| w.collider);
+        let palm_c = self.operator.as_ref().and_then(|o| o.palm_collider());
+        let (mut wall, mut palm) = (Tally::default(), Tally::default());
+        let mut k = 0;
+        for w in &mut self.link_wrenches {
+            w.force = Vector3::zeros();
+            w.moment = Vector3::zeros();
+        }
+        for a in &self.arm {
+            while self.link_wrenches[k].link != a.link {
+                k += 1;
+            }
+            let w = &mut self.link_wrenches[k];
+            visit_contacts(world, a.collider, |other, contact| {
+                let tally = if Some(other) == wall_c {
+                    Some(&mut wall)
+                } else if Some(other) == palm_c {
+                    Some(&mut palm)
+                } else {
+                    None
+                };
+                match contact {
+                    Contact::Pair(total_impulse) => {
+                        if let Some(t) = tally {
+                            t.force += total_impulse / dt;
+                        }
+                    }
+                    Contact::Point { point, force, impulse } => {
+                        w.force += force;
+                        w.moment += point.coords.cross(&force);
+                        if let Some(t) = tally {
+                            t.add_point(a.name, &point, impulse);
+                        }
+                    }
+                }
+            });
+        }
+        (wall, palm)
+    }
+
+    /// The contacts of the last step summed per link, if [`Environment::after_step`] read them
+    /// after the twin's latest step.
+    pub(crate) fn link_wrenches(&self, twin: &Twin) -> Option<&[LinkWrench]> {
+        (self.wrenches_at_step == Some(twin.steps())).then_some(self.link_wrenches.as_slice())
+    }
+
+    /// The arm's colliders in contact, with their links, in link order.
+    pub(crate) fn arm_colliders(&self) -> impl Iterator<Item = (ColliderHandle, usize)> + '_ {
+        self.arm.iter().map(|a| (a.collider, a.link))
     }
 
     /// Contact forces of the last step.

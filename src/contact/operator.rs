@@ -16,7 +16,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use rapier3d_f64::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::contact::{ContactError, force, groups};
+use crate::contact::{ContactError, groups};
 use crate::twin::{BodyWrenches, convert};
 
 /// Half thickness of the palm pad along the push direction (m): the hand's centre stops this
@@ -162,8 +162,6 @@ pub struct Operator {
     palm: Option<(RigidBodyHandle, ColliderHandle)>,
     /// Grasped body and the grasp point in its frame.
     grasp: Option<(RigidBodyHandle, Point3<f64>)>,
-    /// Arm colliders the palm may touch (for the contact force).
-    arm_colliders: Vec<ColliderHandle>,
     hand: Point3<f64>,
     force_n: f64,
     /// The grasp's force (N, world) on its body at its world point (m), as applied during the
@@ -180,16 +178,15 @@ pub struct Operator {
 
 impl Operator {
     /// Builds the operator meeting the arm at the world point `contact_point` (m, at the
-    /// initial posture) of the arm body `grasped` (the body a grasp holds); `arm_colliders` are
-    /// the colliders a touch may meet (for its contact force), and `on_link` says whether the
-    /// touch is on a link rather than at the tool's probe (see [`groups::hand`]).
+    /// initial posture) of the arm body `grasped` (the body a grasp holds, the body a touch on
+    /// a link rides on); `on_link` says whether a touch is on a link rather than at the tool's
+    /// probe (see [`groups::hand`]).
     pub fn build(
         world: &mut PhysicsWorld,
         params: OperatorParams,
         contact_point: Point3<f64>,
         grasped: RigidBodyHandle,
         on_link: bool,
-        arm_colliders: Vec<ColliderHandle>,
     ) -> Result<Self, ContactError> {
         if !(params.stiffness_n_per_m > 0.0) {
             return Err(ContactError::invalid(
@@ -210,7 +207,6 @@ impl Operator {
             contact_point,
             palm: None,
             grasp: None,
-            arm_colliders,
             hand: contact_point,
             force_n: 0.0,
             grasp_wrench: None,
@@ -465,16 +461,12 @@ impl Operator {
         }
     }
 
-    /// Reads the operator force of the last step (N): the palm's contact force (touch) or the
-    /// hand spring force (grasp).
-    pub fn after_step(&mut self, world: &PhysicsWorld) -> f64 {
-        if let Some((_, palm)) = self.palm {
-            let dt = world.integration_parameters.dt;
-            self.force_n = self
-                .arm_colliders
-                .iter()
-                .map(|&c| force::normal_force(&world.narrow_phase, palm, c, dt))
-                .sum();
+    /// The operator force of the last step (N): for a touch `touch_force`, the palm's normal
+    /// contact force on the arm that the environment read from the engine; for a grasp the
+    /// hand spring's force.
+    pub fn after_step(&mut self, touch_force: f64) -> f64 {
+        if self.palm.is_some() {
+            self.force_n = touch_force;
         }
         self.force_n
     }

@@ -4,7 +4,7 @@
 
 use nalgebra::Vector3;
 
-use crate::contact::{Environment, for_each_contact};
+use crate::contact::{Contact, Environment, visit_contacts};
 use crate::twin::Twin;
 
 impl Environment {
@@ -15,22 +15,37 @@ impl Environment {
     /// that link's Jᵀ (so a contact on link 3 gives nothing to joints 4-6), and the operator's
     /// grasp at the grasped point. Torques are the environment's action on the arm; the reaction
     /// torque of eq. (38) is their negative.
+    ///
+    /// The per-link sums are the ones [`Environment::after_step`] read after the twin's last
+    /// step; without them (a step without `after_step`) they are read here, the same way.
     pub fn add_external_joint_torques(&self, twin: &Twin, tau: &mut [f64]) {
-        let world = twin.world();
-        // The colliders are in link order: sum each link's contacts, then map its wrench.
-        let mut k = 0;
-        while k < self.arm.len() {
-            let link = self.arm[k].link;
-            let (mut force, mut moment) = (Vector3::zeros(), Vector3::zeros());
-            while k < self.arm.len() && self.arm[k].link == link {
-                for_each_contact(world, self.arm[k].collider, |_, p, f, _| {
-                    force += f;
-                    moment += p.coords.cross(&f);
-                });
-                k += 1;
+        match self.link_wrenches(twin) {
+            Some(wrenches) => {
+                for w in wrenches {
+                    if w.force != Vector3::zeros() {
+                        twin.add_joint_torques_of_wrench(w.link, &w.force, &w.moment, tau);
+                    }
+                }
             }
-            if force != Vector3::zeros() {
-                twin.add_joint_torques_of_wrench(link, &force, &moment, tau);
+            None => {
+                let world = twin.world();
+                // The colliders are in link order: sum each link's contacts, then map its
+                // wrench.
+                let mut arm = self.arm_colliders().peekable();
+                while let Some(&(_, link)) = arm.peek() {
+                    let (mut force, mut moment) = (Vector3::zeros(), Vector3::zeros());
+                    while let Some((collider, _)) = arm.next_if(|&(_, l)| l == link) {
+                        visit_contacts(world, collider, |_, c| {
+                            if let Contact::Point { point, force: f, .. } = c {
+                                force += f;
+                                moment += point.coords.cross(&f);
+                            }
+                        });
+                    }
+                    if force != Vector3::zeros() {
+                        twin.add_joint_torques_of_wrench(link, &force, &moment, tau);
+                    }
+                }
             }
         }
         // The grasp: the hand spring's force at the grasped point (no contact to read).

@@ -69,13 +69,20 @@ fn a_touch_on_link_3_gives_joints_4_to_6_no_external_torque() {
         touching += 1;
         let at = f.operator_at.expect("a touch has a contact point");
         assert_eq!(names[at.link as usize], "link_3_u");
-        assert_eq!(&tau[3..], &[0.0, 0.0, 0.0], "the wrist felt the touch on link 3");
+        assert_eq!(
+            &tau[3..],
+            &[0.0, 0.0, 0.0],
+            "the wrist felt the touch on link 3"
+        );
         max_proximal = max_proximal.max(tau[..3].iter().fold(0.0f64, |a, t| a.max(t.abs())));
     }
     // The fingertip arrives at 0.05 s and presses 8 mm at 2 N/mm: about 16 N, 0.1-0.6 N m on
     // joints 1-3.
     assert!(touching > 4_000, "touched for {touching} steps");
-    assert!(max_proximal > 0.1, "joints 1-3 felt at most {max_proximal} N m");
+    assert!(
+        max_proximal > 0.1,
+        "joints 1-3 felt at most {max_proximal} N m"
+    );
 }
 
 /// The real scenario, shortened: PVAI's run records its touch on link 3 in `/contact` (the
@@ -84,7 +91,13 @@ fn a_touch_on_link_3_gives_joints_4_to_6_no_external_torque() {
 fn pvai_records_the_touch_on_link_3_in_contact() {
     let dir = temp_dir("contact-link");
     let mut s = load("pvai");
-    s.operator.as_mut().unwrap().touch.as_mut().unwrap().touch_time_s = 1.0;
+    s.operator
+        .as_mut()
+        .unwrap()
+        .touch
+        .as_mut()
+        .unwrap()
+        .touch_time_s = 1.0;
     s.events_s = vec![[1.0, 2.0]];
     s.duration_s = 2.0;
     let out = dir.join("pvai_link3.mcap");

@@ -98,7 +98,11 @@ fn value(i: u64, signal: usize, j: usize) -> f64 {
 }
 
 fn arr3(i: u64, signal: usize) -> [f64; 3] {
-    [value(i, signal, 0), value(i, signal, 1), value(i, signal, 2)]
+    [
+        value(i, signal, 0),
+        value(i, signal, 1),
+        value(i, signal, 2),
+    ]
 }
 
 fn arr(i: u64, signal: usize, n: usize) -> Values {

@@ -386,7 +386,9 @@ fn the_wrist_check_fails_for_a_wrist_link_one_percent_off() {
         l.inertia *= 1.01;
         let rep = check_with(&twin_desc, Reference::Full, 3, Speeds::Wrist);
         eprintln!("wrist, link {link} mass +1 %: {rep:?}");
-        let wrist = rep.joint_bound_ratio[3..].iter().fold(0.0f64, |a, &b| a.max(b));
+        let wrist = rep.joint_bound_ratio[3..]
+            .iter()
+            .fold(0.0f64, |a, &b| a.max(b));
         assert!(wrist > 1.0, "link {link}: {rep:?}");
     }
 }

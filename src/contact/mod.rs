@@ -231,16 +231,18 @@ impl Tally {
         }
     }
 
+    /// The centre of the contact and the name that carried most of it; `None` without an
+    /// impulse.
     fn at(&self) -> Option<ContactAt> {
-        if !(self.impulse > 0.0) {
-            return None;
-        }
         let (link, _) = self
             .per_name
             .iter()
             .copied()
-            .fold((0, f64::NEG_INFINITY), |best, x| if x.1 > best.1 { x } else { best });
-        Some(ContactAt {
+            .fold(
+                (0, f64::NEG_INFINITY),
+                |best, x| if x.1 > best.1 { x } else { best },
+            );
+        (self.impulse > 0.0).then(|| ContactAt {
             point: Point3::from(self.weighted / self.impulse),
             link,
         })
@@ -342,7 +344,12 @@ impl Environment {
             .chain(desc.frames.iter().map(|f| f.name.clone()))
             .collect();
         // The probe is `tool0`'s contact (a frame of every description).
-        let probe_name = (desc.links.len() + desc.frames.iter().position(|f| f.name == tool.name).unwrap_or(0)) as u16;
+        let probe_name = (desc.links.len()
+            + desc
+                .frames
+                .iter()
+                .position(|f| f.name == tool.name)
+                .unwrap_or(0)) as u16;
         // Where the operator meets the arm: a point of a link (the tool0 frame's origin, the
         // probe, by default).
         let target = match &operator {
@@ -459,7 +466,7 @@ impl Environment {
             (Some(p), Some((link, local, name, _))) => {
                 let body = twin.handles().bodies[link];
                 let contact_point = twin.link_pose(link) * local;
-                        if p.grasp.is_some() {
+                if p.grasp.is_some() {
                     grasp_name = Some(name);
                 }
                 Some(Operator::build(
@@ -532,10 +539,9 @@ impl Environment {
             .map(|o| o.after_step(palm.force))
             .unwrap_or(0.0);
         self.forces.operator_at = match (&self.operator, self.grasp_name) {
-            (Some(o), Some(name)) => o.grasp_wrench().map(|(_, point, _)| ContactAt {
-                point,
-                link: name,
-            }),
+            (Some(o), Some(name)) => o
+                .grasp_wrench()
+                .map(|(_, point, _)| ContactAt { point, link: name }),
             _ => palm.at(),
         };
         if self.trip.is_some() {
@@ -593,7 +599,11 @@ impl Environment {
                             t.force += total_impulse / dt;
                         }
                     }
-                    Contact::Point { point, force, impulse } => {
+                    Contact::Point {
+                        point,
+                        force,
+                        impulse,
+                    } => {
                         w.force += force;
                         w.moment += point.coords.cross(&force);
                         if let Some(t) = tally {

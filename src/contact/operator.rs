@@ -2,11 +2,17 @@
 //!
 //! The hand's path is scripted (a person decides where the hand goes); the force follows from
 //! the hand's stiffness (ISO/TS 15066 hand: 75 N/mm) in series with whatever the arm does. A
-//! stiff controller therefore meets a larger contact force than a yielding one.
+//! stiff controller therefore meets a larger contact force than a yielding one (for a path
+//! fixed in the world or walking with the commanded tool path; a hand riding on a link presses
+//! with its spring wherever the link goes).
 //!
-//! - **Touch**: a palm pad (dynamic, weightless, small mass, flat face towards the push) is pulled along the path by the
-//!   hand spring and touches the arm through a rapier contact: it can only push. The operator
-//!   force is the contact force from the engine.
+//! The hand meets the arm at a point of a link (`link`, `offset_m` in that link's frame; the
+//! probe at `tool0` by default).
+//!
+//! - **Touch**: a palm pad (dynamic, weightless, small mass, flat face towards the push), or a
+//!   fingertip ball, is pulled along the path by the hand spring and touches the arm's colliders
+//!   (the probe and the link shapes, see [`groups::hand`]) through rapier contacts: it can only
+//!   push. The operator force is the contact force from the engine.
 //! - **Grasp**: the hand holds a point of the arm; the hand spring acts between the path and
 //!   that point and can push and pull. The operator force is the spring force (there is no
 //!   contact to read); the path is aperiodic (a sum of sines at frequencies that are not

@@ -36,7 +36,10 @@ impl Environment {
                     let (mut force, mut moment) = (Vector3::zeros(), Vector3::zeros());
                     while let Some((collider, _)) = arm.next_if(|&(_, l)| l == link) {
                         visit_contacts(world, collider, |_, c| {
-                            if let Contact::Point { point, force: f, .. } = c {
+                            if let Contact::Point {
+                                point, force: f, ..
+                            } = c
+                            {
                                 force += f;
                                 moment += point.coords.cross(&f);
                             }

@@ -200,3 +200,27 @@ fn a_non_finite_offset_is_refused_naming_the_field() {
     assert!(err.contains("operator.offset_m"), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
 }
+
+/// Nothing of the environment starts inside the arm: the earlier PVAI touch (a palm at the
+/// tool, pushing along [0.523, 0.6, -0.606]) rested 2.7 mm inside the U link, which only the
+/// probe-only contact of before let pass.
+#[test]
+fn a_hand_resting_inside_a_link_is_refused_naming_it() {
+    let mut s = load("pvai");
+    let op = s.operator.as_mut().unwrap();
+    op.link = "tool0".into();
+    op.offset_m = [0.0; 3];
+    let t = op.touch.as_mut().unwrap();
+    t.direction = [0.523, 0.6, -0.606];
+    t.finger_radius_m = None;
+    t.standoff_m = 0.02;
+    let err = match Setup::build(s, &scenario_path("pvai"), Some(0.01)) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("a hand inside the arm was accepted"),
+    };
+    assert!(
+        err.contains("operator") && err.contains("inside link_3_u") && err.contains("2.7 mm"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+}

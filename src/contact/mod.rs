@@ -249,6 +249,44 @@ impl Tally {
     }
 }
 
+/// Deeper than this, a body of the environment is inside the arm where it is built (m).
+const START_OVERLAP: f64 = 1e-4;
+
+/// Whether the environment's collider `body` is clear of the arm's colliders it can meet (by
+/// their collision groups; `except` is left out) where everything is built, before the first
+/// step: `Err((name, depth))` for the first one it is inside by more than [`START_OVERLAP`].
+fn check_clear(
+    world: &PhysicsWorld,
+    body: ColliderHandle,
+    arm: &[(ColliderHandle, u16)],
+    except: Option<ColliderHandle>,
+) -> Result<(), (u16, f64)> {
+    // Colliders take their bodies' poses at the first step: compose them here.
+    let pose = |c: &Collider| {
+        let parent = c.parent().map(|b| *world.bodies[b].position());
+        match (parent, c.position_wrt_parent()) {
+            (Some(p), Some(rel)) => p * *rel,
+            _ => *c.position(),
+        }
+    };
+    let b = &world.colliders[body];
+    let pb = pose(b);
+    for &(c, name) in arm {
+        let a = &world.colliders[c];
+        if Some(c) == except || !a.is_enabled() || !a.collision_groups().test(b.collision_groups())
+        {
+            continue;
+        }
+        let contact = rapier3d_f64::parry::query::contact(&pose(a), a.shape(), &pb, b.shape(), 0.0);
+        if let Ok(Some(k)) = contact
+            && k.dist < -START_OVERLAP
+        {
+            return Err((name, -k.dist));
+        }
+    }
+    Ok(())
+}
+
 /// One contact of an arm collider during the last step, as [`visit_contacts`] reports it.
 pub(crate) enum Contact {
     /// A contact pair: the sum of its normal impulses (N s), as the engine reports it.
@@ -479,6 +517,37 @@ impl Environment {
             }
             _ => None,
         };
+        // Nothing of the environment may start inside the arm (the wall is placed against the
+        // probe by design).
+        let arm_colliders: Vec<(ColliderHandle, u16)> =
+            arm.iter().map(|a| (a.collider, a.name)).collect();
+        if let Some(w) = &wall {
+            check_clear(twin.world(), w.collider, &arm_colliders, Some(probe)).map_err(
+                |(name, depth)| {
+                    ContactError::invalid(
+                        "wall",
+                        format!(
+                            "the plate starts {:.1} mm inside {} at the initial posture",
+                            depth * 1e3,
+                            contact_names[name as usize]
+                        ),
+                    )
+                },
+            )?;
+        }
+        if let Some(palm) = operator.as_ref().and_then(|o| o.palm_collider()) {
+            check_clear(twin.world(), palm, &arm_colliders, None).map_err(|(name, depth)| {
+                ContactError::invalid(
+                    "operator",
+                    format!(
+                        "the resting hand starts {:.1} mm inside {} at the initial posture \
+                         (move it: link, offset_m, direction, standoff_m)",
+                        depth * 1e3,
+                        contact_names[name as usize]
+                    ),
+                )
+            })?;
+        }
         let mut monitors = Vec::new();
         if let (Some(limit), true) = (safety.wall, wall.is_some()) {
             monitors.push((Monitor::new("wall", limit), true));

@@ -17,6 +17,8 @@ struct Spec {
     end: f64,
     /// The controller's torque-constant error (0: none).
     kt_error: f64,
+    /// The gear's compliance 1/k (0: rigid).
+    compliance: f64,
 }
 
 fn evaluator(s: &Spec) -> Evaluator {
@@ -35,6 +37,7 @@ fn evaluator(s: &Spec) -> Evaluator {
         threshold: 0.05,
         bounds: &s.bounds,
         torque_constant_error: &[s.kt_error],
+        gear_compliance: &[s.compliance],
     })
     .unwrap()
 }
@@ -70,6 +73,7 @@ fn periodic_position_error_relative_to_the_commanded_motion() {
         bounds: vec![],
         end: 10.0,
         kt_error: 0.0,
+        compliance: 0.0,
     };
     // Truth lags 3 % of the motion, the estimate 1 %: truth fails, the estimate would pass.
     let o = grade(&s, f64::INFINITY, |t| {
@@ -117,6 +121,7 @@ fn a_bound_replaces_the_threshold_for_its_objectives_only() {
         }],
         end: 10.0,
         kt_error: 0.0,
+        compliance: 0.0,
     };
     let o = grade(&s, f64::INFINITY, |t| {
         let m = 0.1 * (W * t).sin();
@@ -154,6 +159,7 @@ fn a_zero_force_command_is_graded_against_the_force_the_impedance_would_meet() {
         bounds: vec![],
         end: 12.0,
         kt_error: 0.0,
+        compliance: 0.0,
     };
     // Two whole periods in the 10 s window, so that the RMS is the amplitude over √2.
     let wa = 0.4 * W;
@@ -198,6 +204,7 @@ fn a_window_cut_short_by_a_stop_has_no_verdict_and_nothing_after_the_stop_counts
         bounds: vec![],
         end: 10.0,
         kt_error: 0.0,
+        compliance: 0.0,
     };
     // A large error after the stop at 6.7 s must not count.
     let o = grade(&s, 6.7, |t| {
@@ -235,6 +242,7 @@ fn a_torque_constant_error_widens_a_force_limit_by_what_no_estimate_sees() {
         bounds: vec![],
         end: 10.0,
         kt_error: delta,
+        compliance: 0.0,
     };
     let o = grade(&s, f64::INFINITY, |t| {
         let f = 10.0 + 5.0 * (W * t).sin();
@@ -271,4 +279,52 @@ fn a_torque_constant_error_widens_a_force_limit_by_what_no_estimate_sees() {
         (c, truth, truth)
     });
     assert_eq!(find(&o, Part::Periodic, "steady").threshold, 0.05);
+}
+
+#[test]
+fn a_flexible_gear_widens_an_impedance_limit_by_the_deflection_no_encoder_sees() {
+    // Conventional impedance Kv = 1000 N m/rad, a 2 N m force at 0.4 rad/s (quasi-static: the
+    // prescribed motion is about f/Kv). The link also yields f/k through a 12.5 kN m/rad gear,
+    // which the rotor's encoder does not see: 8 % of the motion, beyond the plain 5 %.
+    let (jv, dv, kv) = (0.1, 50.0, 1000.0);
+    let c = 1.0 / 12_500.0;
+    let s = Spec {
+        control: ControlType::Impedance,
+        imp: (jv, dv, kv),
+        events: vec![],
+        bounds: vec![],
+        end: 12.0,
+        kt_error: 0.0,
+        compliance: c,
+    };
+    let mut h = patwin::control::filter::ImpedanceFilter::new(jv, dv, kv, TS).unwrap();
+    let mut rows = Vec::new();
+    let n = (s.end / TS).round() as usize;
+    for k in 0..=n {
+        let t = k as f64 * TS;
+        let f = 2.0 * (0.4 * W * t).sin();
+        let y = h.step(f).position;
+        rows.push((t, f, y));
+    }
+    let run = |s: &Spec| {
+        let mut ev = evaluator(s);
+        for &(t, f, y) in &rows {
+            let cmd = Commands { theta_p: 0.5, ..Commands::default() };
+            let est = Signals { theta: 0.5 - y, f, ..Signals::default() };
+            let truth = Signals { theta: 0.5 - y - c * f, f, ..Signals::default() };
+            ev.push(t, &[cmd], &[truth], &[est], true);
+        }
+        ev.objectives()
+    };
+    let o = run(&s);
+    let w = find(&o, Part::Whole, "steady");
+    let truth = w.truth.relative_rms_error.unwrap();
+    assert!((truth - c * kv).abs() < 0.1 * c * kv, "truth {truth}, expected about {}", c * kv);
+    assert!((w.threshold - 0.05 - truth).abs() < 0.01, "limit {} for {truth}", w.threshold);
+    assert!(w.threshold_why.as_deref().unwrap().contains("gear"));
+    assert_eq!(w.verdict, Verdict::Pass);
+    let rigid = run(&Spec { compliance: 0.0, ..s });
+    let w = find(&rigid, Part::Whole, "steady");
+    assert_eq!(w.threshold, 0.05);
+    assert_eq!(w.verdict, Verdict::Fail);
 }

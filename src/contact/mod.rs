@@ -8,7 +8,7 @@ pub mod safety;
 pub mod truth;
 pub mod wall;
 
-use nalgebra::{Isometry3, Point3, Unit};
+use nalgebra::{Isometry3, Point3, Unit, Vector3};
 use rapier3d_f64::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -54,6 +54,40 @@ impl ContactError {
 /// Radius of the probe ball at `tool0` that touches the wall (m).
 pub const PROBE_RADIUS: f64 = 0.01;
 
+/// How close two colliders come before the engine gives them a contact (m): rapier's default is
+/// 20 mm (0.02 of its 1 m length unit), made for 60 Hz steps. At 10 kHz nothing here closes a gap
+/// faster than 1 m/s, 0.1 mm per step, and every contact point on the arm is a constraint on its
+/// multibody in the solver (about 1 µs each): with 20 mm, a fingertip pressing the forearm
+/// made speculative contacts with the three links around it and cost 4 µs per step. Contacts
+/// that touch are the same with either margin (the bundled experiments are bit-identical).
+pub const PREDICTION_DISTANCE: f64 = 1e-3;
+
+/// The length unit of the physics world once it has an environment (m; rapier's default is
+/// 1 m). Rapier's broad phase fattens every collider's box by 0.04 length units and pairs two
+/// colliders whose fattened boxes overlap: at 1 m up to 80 mm apart, and the narrow phase then
+/// queries every such pair every step (a fingertip on the forearm had pairs with five links).
+/// At 1/8 m the skin is 5 mm (the tool moves 0.1 mm per step); a power of two, so that
+/// [`set_length_unit`] keeps every other tolerance to the bit.
+pub const LENGTH_UNIT: f64 = 0.125;
+
+/// Sets rapier's length unit to `unit` (m) and scales its normalized tolerances by the inverse
+/// ratio, so that every length and speed the solver uses stays what it was (allowed
+/// penetration, prediction distance, corrective and maximum velocities, contact recycling):
+/// only the broad phase's skin changes. Exact when the ratio is a power of two.
+pub fn set_length_unit(ip: &mut IntegrationParameters, unit: f64) {
+    let k = ip.length_unit / unit;
+    ip.normalized_allowed_linear_error *= k;
+    ip.normalized_prediction_distance *= k;
+    ip.normalized_contact_recycle_distance *= k;
+    if ip.normalized_max_corrective_velocity != f64::MAX {
+        ip.normalized_max_corrective_velocity *= k;
+    }
+    if ip.normalized_max_linear_velocity != f64::MAX {
+        ip.normalized_max_linear_velocity *= k;
+    }
+    ip.length_unit = unit;
+}
+
 /// Contact-force limits per body; `None` switches a body's monitor off.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -79,18 +113,65 @@ impl Default for SafetyParams {
     }
 }
 
+/// Where a body of the environment met the arm during one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactAt {
+    /// The centre of the contact (world, m): the contact points on the arm weighted by their
+    /// normal impulses (for a grasp, the grasped point).
+    pub point: Point3<f64>,
+    /// The link that carried the largest part of the contact: an index into
+    /// [`Environment::contact_names`] (the arm's links, then its frames; the probe is `tool0`).
+    pub link: u16,
+}
+
 /// What the environment measured in one step.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ContactForces {
-    /// Normal contact force between probe and wall (N).
+    /// Normal contact force between the wall and the arm (probe and link colliders, N).
     pub wall_n: f64,
-    /// Operator force on the arm (N).
+    /// Operator force on the arm (N): the palm's normal contact force on the probe and the
+    /// link colliders for a touch, the hand spring's force for a grasp.
     pub operator_n: f64,
+    /// Where the wall met the arm (`None` without contact).
+    pub wall_at: Option<ContactAt>,
+    /// Where the operator met the arm (`None` without contact).
+    pub operator_at: Option<ContactAt>,
+}
+
+/// The sum of one step's contact forces on one link: force (N) and moment about the world
+/// origin (N m), world axes.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LinkWrench {
+    pub link: usize,
+    pub force: Vector3<f64>,
+    pub moment: Vector3<f64>,
+}
+
+/// A collider of the arm that takes part in contact.
+#[derive(Debug, Clone, Copy)]
+struct ArmCollider {
+    collider: ColliderHandle,
+    /// The link it is fixed to (0 = base).
+    link: usize,
+    /// Its name in [`Environment::contact_names`].
+    name: u16,
 }
 
 /// The wall, the operator and the safety monitor around one twin.
 pub struct Environment {
-    probe: ColliderHandle,
+    /// The arm's colliders that take part in contact, in link order; the probe after its
+    /// link's own collider.
+    arm: Vec<ArmCollider>,
+    /// Names of the places a contact can be on: the URDF links of the arm (index = link), then
+    /// its frames (`flange`, `tool0`, ...).
+    contact_names: Vec<String>,
+    /// The name of the place the operator's grasp holds (a grasp has no contact to read).
+    grasp_name: Option<u16>,
+    /// The contacts of the last step summed per link (one entry per link in `arm`, in its
+    /// order), read by [`Environment::after_step`] for the truth torques, and the twin's step
+    /// count they belong to.
+    link_wrenches: Vec<LinkWrench>,
+    wrenches_at_step: Option<u64>,
     wall: Option<Wall>,
     operator: Option<Operator>,
     monitors: Vec<(Monitor, bool)>,
@@ -98,9 +179,190 @@ pub struct Environment {
     forces: ContactForces,
 }
 
+/// The place `name` (a URDF link of the arm or a frame on one) of `desc`: its link, the pose of
+/// its frame in the link's frame and its index in the contact names (links, then frames).
+fn resolve_link(
+    desc: &RobotDescription,
+    name: &str,
+    field: &str,
+) -> Result<(usize, Isometry3<f64>, u16), ContactError> {
+    if let Some(i) = desc.links.iter().position(|l| l.name == name) {
+        return Ok((i, Isometry3::identity(), i as u16));
+    }
+    if let Some(k) = desc.frames.iter().position(|f| f.name == name) {
+        let f = &desc.frames[k];
+        return Ok((f.link, f.origin, (desc.links.len() + k) as u16));
+    }
+    let names: Vec<&str> = desc
+        .links
+        .iter()
+        .map(|l| l.name.as_str())
+        .chain(desc.frames.iter().map(|f| f.name.as_str()))
+        .collect();
+    Err(ContactError::invalid(
+        field,
+        format!(
+            "'{name}' is not a link of {} (links: {})",
+            desc.name,
+            names.join(", ")
+        ),
+    ))
+}
+
+/// Per environment body (wall or palm): the sums of one step's contacts with the arm.
+#[derive(Default)]
+struct Tally {
+    /// Σ of the pairs' normal impulses over dt (N).
+    force: f64,
+    /// Σ impulse · point and Σ impulse over the contact points.
+    weighted: Vector3<f64>,
+    impulse: f64,
+    /// Σ impulse per contact name.
+    per_name: smallvec::SmallVec<[(u16, f64); 4]>,
+}
+
+impl Tally {
+    fn add_point(&mut self, name: u16, point: &Point3<f64>, impulse: f64) {
+        self.weighted += point.coords * impulse;
+        self.impulse += impulse;
+        match self.per_name.iter_mut().find(|(n, _)| *n == name) {
+            Some((_, i)) => *i += impulse,
+            None => self.per_name.push((name, impulse)),
+        }
+    }
+
+    /// The centre of the contact and the name that carried most of it; `None` without an
+    /// impulse.
+    fn at(&self) -> Option<ContactAt> {
+        let (link, _) = self
+            .per_name
+            .iter()
+            .copied()
+            .fold(
+                (0, f64::NEG_INFINITY),
+                |best, x| if x.1 > best.1 { x } else { best },
+            );
+        (self.impulse > 0.0).then(|| ContactAt {
+            point: Point3::from(self.weighted / self.impulse),
+            link,
+        })
+    }
+}
+
+/// Deeper than this, a body of the environment is inside the arm where it is built (m).
+const START_OVERLAP: f64 = 1e-4;
+
+/// Whether the environment's collider `body` is clear of the arm's colliders it can meet (by
+/// their collision groups; `except` is left out) where everything is built, before the first
+/// step: `Err((name, depth))` for the first one it is inside by more than [`START_OVERLAP`].
+fn check_clear(
+    world: &PhysicsWorld,
+    body: ColliderHandle,
+    arm: &[(ColliderHandle, u16)],
+    except: Option<ColliderHandle>,
+) -> Result<(), (u16, f64)> {
+    // Colliders take their bodies' poses at the first step: compose them here.
+    let pose = |c: &Collider| {
+        let parent = c.parent().map(|b| *world.bodies[b].position());
+        match (parent, c.position_wrt_parent()) {
+            (Some(p), Some(rel)) => p * *rel,
+            _ => *c.position(),
+        }
+    };
+    let b = &world.colliders[body];
+    let pb = pose(b);
+    for &(c, name) in arm {
+        let a = &world.colliders[c];
+        if Some(c) == except || !a.is_enabled() || !a.collision_groups().test(b.collision_groups())
+        {
+            continue;
+        }
+        let contact = rapier3d_f64::parry::query::contact(&pose(a), a.shape(), &pb, b.shape(), 0.0);
+        if let Ok(Some(k)) = contact
+            && k.dist < -START_OVERLAP
+        {
+            return Err((name, -k.dist));
+        }
+    }
+    Ok(())
+}
+
+/// One contact of an arm collider during the last step, as [`visit_contacts`] reports it.
+pub(crate) enum Contact {
+    /// A contact pair: the sum of its normal impulses (N s), as the engine reports it.
+    Pair(f64),
+    /// A contact point with a non-zero impulse: the world point on the arm collider (m), the
+    /// force on the arm (N, world) and the normal impulse (N s).
+    Point {
+        point: Point3<f64>,
+        force: Vector3<f64>,
+        impulse: f64,
+    },
+}
+
+/// Calls `f(other collider, contact)` for every contact pair of the arm collider `arm` during
+/// the last step, then for each of its contact points with a non-zero impulse.
+pub(crate) fn visit_contacts(
+    world: &PhysicsWorld,
+    arm: ColliderHandle,
+    mut f: impl FnMut(ColliderHandle, Contact),
+) {
+    let Some(co) = world.colliders.get(arm) else {
+        return;
+    };
+    let dt = world.integration_parameters.dt;
+    let pose = convert::to_na_pose(co.position());
+    for pair in world.narrow_phase.contact_pairs_with(arm) {
+        let arm_first = pair.collider1 == arm;
+        let other = if arm_first {
+            pair.collider2
+        } else {
+            pair.collider1
+        };
+        f(other, Contact::Pair(pair.total_impulse_magnitude()));
+        // The normal points from collider 1 to collider 2: the contact pushes collider 1 along
+        // -normal and collider 2 along +normal.
+        let sign = if arm_first { -1.0 } else { 1.0 };
+        for m in pair.solver_manifolds() {
+            let normal = convert::to_na_vector(m.data.normal);
+            // A compound's manifold points are in its sub-shape's frame.
+            let sub = if arm_first {
+                m.subshape_pos1()
+            } else {
+                m.subshape_pos2()
+            }
+            .map(convert::to_na_pose);
+            for pt in &m.points {
+                if pt.data.impulse == 0.0 {
+                    continue;
+                }
+                let local = Point3::from(convert::to_na_vector(if arm_first {
+                    pt.local_p1
+                } else {
+                    pt.local_p2
+                }));
+                let point: Point3<f64> = match &sub {
+                    Some(s) => pose * (s * local),
+                    None => pose * local,
+                };
+                let force: Vector3<f64> = normal * (sign * pt.data.impulse / dt);
+                f(
+                    other,
+                    Contact::Point {
+                        point,
+                        force,
+                        impulse: pt.data.impulse,
+                    },
+                );
+            }
+        }
+    }
+}
+
 impl Environment {
     /// Adds the probe, the wall (hinged on joint `wall_joint`'s axis) and the operator to the
-    /// twin's world at its current posture.
+    /// twin's world at its current posture, and lets the arm's link colliders meet them (see
+    /// [`groups`]).
     pub fn build(
         twin: &mut Twin,
         desc: &RobotDescription,
@@ -113,19 +375,71 @@ impl Environment {
         // Tool pose in world at the initial posture.
         let tool_pose: Isometry3<f64> = twin.frame_pose(tool);
         let tool_point = Point3::from(tool_pose.translation.vector);
-        let arm_colliders: Vec<ColliderHandle> =
-            twin.handles().colliders.iter().flatten().copied().collect();
+        let contact_names: Vec<String> = desc
+            .links
+            .iter()
+            .map(|l| l.name.clone())
+            .chain(desc.frames.iter().map(|f| f.name.clone()))
+            .collect();
+        // The probe is `tool0`'s contact (a frame of every description).
+        let probe_name = (desc.links.len()
+            + desc
+                .frames
+                .iter()
+                .position(|f| f.name == tool.name)
+                .unwrap_or(0)) as u16;
+        // Where the operator meets the arm: a point of a link (the tool0 frame's origin, the
+        // probe, by default).
+        let target = match &operator {
+            None => None,
+            Some(p) => {
+                let (link, frame, name) = resolve_link(desc, &p.link, "operator.link")?;
+                if !p.offset_m.iter().all(|x| x.is_finite()) {
+                    return Err(ContactError::invalid(
+                        "operator.offset_m",
+                        format!(
+                            "{:?} must be finite (m, in the frame of '{}')",
+                            p.offset_m, p.link
+                        ),
+                    ));
+                }
+                let local = frame * Point3::from(Vector3::from(p.offset_m));
+                let at_probe = name == probe_name && p.offset_m == [0.0; 3];
+                Some((link, local, name, at_probe))
+            }
+        };
+        let touch = operator.as_ref().is_some_and(|p| p.touch.is_some());
+        let touch_on_link = touch && target.is_some_and(|(.., at_probe)| !at_probe);
+        let dof = twin.dof();
+        let link_colliders: Vec<(usize, ColliderHandle)> = twin
+            .handles()
+            .colliders
+            .iter()
+            .enumerate()
+            .flat_map(|(i, cs)| cs.iter().map(move |&c| (i, c)))
+            .collect();
+        // The link colliders take part only when something can meet them (a wall or a palm);
+        // disabled colliders also leave the broad phase. Only the wrist links meet nothing but a
+        // palm on a link.
+        let meets = |link: usize| {
+            if groups::is_wrist(link, dof) {
+                touch_on_link
+            } else {
+                touch || wall.is_some()
+            }
+        };
         let world = twin.world_mut();
         world.integration_parameters.contact_softness = SpringCoefficients {
             natural_frequency: 2000.0,
             damping_ratio: 1.0,
         };
-        // The arm's links take no part in contact (see `groups::arm`): disabled colliders also
-        // leave the broad phase, which saves about 1 µs per step.
-        for &c in &arm_colliders {
+        let ip = &mut world.integration_parameters;
+        set_length_unit(ip, LENGTH_UNIT);
+        ip.normalized_prediction_distance = PREDICTION_DISTANCE / ip.length_unit;
+        for &(link, c) in &link_colliders {
             let collider = &mut world.colliders[c];
-            collider.set_collision_groups(groups::arm());
-            collider.set_enabled(false);
+            collider.set_collision_groups(groups::link(link, dof));
+            collider.set_enabled(meets(link));
         }
         // Massless, so it leaves the link's inertia exactly as the twin set it (the vendored
         // rapier skips massless colliders when it sums a body's mass properties; see
@@ -138,6 +452,25 @@ impl Environment {
                 .restitution(0.0)
                 .collision_groups(groups::probe()),
             Some(tool_body),
+        );
+        // In link order, the probe after its link's own collider.
+        let mut arm: Vec<ArmCollider> = link_colliders
+            .iter()
+            .filter(|&&(link, _)| meets(link))
+            .map(|&(link, collider)| ArmCollider {
+                collider,
+                link,
+                name: link as u16,
+            })
+            .collect();
+        let at = arm.partition_point(|a| a.link <= tool.link);
+        arm.insert(
+            at,
+            ArmCollider {
+                collider: probe,
+                link: tool.link,
+                name: probe_name,
+            },
         );
         let wall = match wall {
             None => None,
@@ -166,17 +499,55 @@ impl Environment {
                 )?)
             }
         };
-        let touchable = vec![probe];
-        let operator = match operator {
-            None => None,
-            Some(p) => Some(Operator::build(
-                twin.world_mut(),
-                p,
-                tool_point,
-                tool_body,
-                touchable,
-            )?),
+        let mut grasp_name = None;
+        let operator = match (operator, target) {
+            (Some(p), Some((link, local, name, _))) => {
+                let body = twin.handles().bodies[link];
+                let contact_point = twin.link_pose(link) * local;
+                if p.grasp.is_some() {
+                    grasp_name = Some(name);
+                }
+                Some(Operator::build(
+                    twin.world_mut(),
+                    p,
+                    contact_point,
+                    body,
+                    touch_on_link,
+                )?)
+            }
+            _ => None,
         };
+        // Nothing of the environment may start inside the arm (the wall is placed against the
+        // probe by design).
+        let arm_colliders: Vec<(ColliderHandle, u16)> =
+            arm.iter().map(|a| (a.collider, a.name)).collect();
+        if let Some(w) = &wall {
+            check_clear(twin.world(), w.collider, &arm_colliders, Some(probe)).map_err(
+                |(name, depth)| {
+                    ContactError::invalid(
+                        "wall",
+                        format!(
+                            "the plate starts {:.1} mm inside {} at the initial posture",
+                            depth * 1e3,
+                            contact_names[name as usize]
+                        ),
+                    )
+                },
+            )?;
+        }
+        if let Some(palm) = operator.as_ref().and_then(|o| o.palm_collider()) {
+            check_clear(twin.world(), palm, &arm_colliders, None).map_err(|(name, depth)| {
+                ContactError::invalid(
+                    "operator",
+                    format!(
+                        "the resting hand starts {:.1} mm inside {} at the initial posture \
+                         (move it: link, offset_m, direction, standoff_m)",
+                        depth * 1e3,
+                        contact_names[name as usize]
+                    ),
+                )
+            })?;
+        }
         let mut monitors = Vec::new();
         if let (Some(limit), true) = (safety.wall, wall.is_some()) {
             monitors.push((Monitor::new("wall", limit), true));
@@ -184,8 +555,22 @@ impl Environment {
         if let (Some(limit), true) = (safety.operator, operator.is_some()) {
             monitors.push((Monitor::new("operator", limit), false));
         }
+        let mut link_wrenches: Vec<LinkWrench> = Vec::new();
+        for a in &arm {
+            if link_wrenches.last().is_none_or(|w| w.link != a.link) {
+                link_wrenches.push(LinkWrench {
+                    link: a.link,
+                    force: Vector3::zeros(),
+                    moment: Vector3::zeros(),
+                });
+            }
+        }
         Ok(Self {
-            probe,
+            link_wrenches,
+            wrenches_at_step: None,
+            arm,
+            contact_names,
+            grasp_name,
             wall,
             operator,
             monitors,
@@ -213,17 +598,21 @@ impl Environment {
     /// the first time a limit is exceeded (then the twin is stopped and the grasp released).
     pub fn after_step(&mut self, twin: &mut Twin) -> Option<Trip> {
         let world = twin.world();
-        let dt = world.integration_parameters.dt;
-        self.forces.wall_n = self
-            .wall
-            .as_ref()
-            .map(|w| force::normal_force(&world.narrow_phase, self.probe, w.collider, dt))
-            .unwrap_or(0.0);
+        let (wall, palm) = self.read_contacts(world);
+        self.wrenches_at_step = Some(twin.steps());
+        self.forces.wall_n = wall.force;
+        self.forces.wall_at = wall.at();
         self.forces.operator_n = self
             .operator
             .as_mut()
-            .map(|o| o.after_step(world))
+            .map(|o| o.after_step(palm.force))
             .unwrap_or(0.0);
+        self.forces.operator_at = match (&self.operator, self.grasp_name) {
+            (Some(o), Some(name)) => o
+                .grasp_wrench()
+                .map(|(_, point, _)| ContactAt { point, link: name }),
+            _ => palm.at(),
+        };
         if self.trip.is_some() {
             return None;
         }
@@ -246,9 +635,76 @@ impl Environment {
         None
     }
 
+    /// One pass over the arm's colliders in contact and their contact pairs after a step: the
+    /// wall's and the palm's normal forces (each pair's impulses over the step, summed in the
+    /// arm's collider order), where they met the arm, and every contact's force at its point
+    /// summed per link into `link_wrenches` for the truth torques.
+    fn read_contacts(&mut self, world: &PhysicsWorld) -> (Tally, Tally) {
+        let dt = world.integration_parameters.dt;
+        let wall_c = self.wall.as_ref().map(|w| w.collider);
+        let palm_c = self.operator.as_ref().and_then(|o| o.palm_collider());
+        let (mut wall, mut palm) = (Tally::default(), Tally::default());
+        let mut k = 0;
+        for w in &mut self.link_wrenches {
+            w.force = Vector3::zeros();
+            w.moment = Vector3::zeros();
+        }
+        for a in &self.arm {
+            while self.link_wrenches[k].link != a.link {
+                k += 1;
+            }
+            let w = &mut self.link_wrenches[k];
+            visit_contacts(world, a.collider, |other, contact| {
+                let tally = if Some(other) == wall_c {
+                    Some(&mut wall)
+                } else if Some(other) == palm_c {
+                    Some(&mut palm)
+                } else {
+                    None
+                };
+                match contact {
+                    Contact::Pair(total_impulse) => {
+                        if let Some(t) = tally {
+                            t.force += total_impulse / dt;
+                        }
+                    }
+                    Contact::Point {
+                        point,
+                        force,
+                        impulse,
+                    } => {
+                        w.force += force;
+                        w.moment += point.coords.cross(&force);
+                        if let Some(t) = tally {
+                            t.add_point(a.name, &point, impulse);
+                        }
+                    }
+                }
+            });
+        }
+        (wall, palm)
+    }
+
+    /// The contacts of the last step summed per link, if [`Environment::after_step`] read them
+    /// after the twin's latest step.
+    pub(crate) fn link_wrenches(&self, twin: &Twin) -> Option<&[LinkWrench]> {
+        (self.wrenches_at_step == Some(twin.steps())).then_some(self.link_wrenches.as_slice())
+    }
+
+    /// The arm's colliders in contact, with their links, in link order.
+    pub(crate) fn arm_colliders(&self) -> impl Iterator<Item = (ColliderHandle, usize)> + '_ {
+        self.arm.iter().map(|a| (a.collider, a.link))
+    }
+
     /// Contact forces of the last step.
     pub fn forces(&self) -> ContactForces {
         self.forces
+    }
+
+    /// The names of the places a contact can be on ([`ContactAt::link`] indexes them): the
+    /// URDF links of the arm, base first, then its frames (the probe is `tool0`).
+    pub fn contact_names(&self) -> &[String] {
+        &self.contact_names
     }
 
     /// The protective stop, once tripped.

@@ -271,12 +271,15 @@ struct Acc {
     /// What a torque-constant error scales (the force, or an impedance's prescribed motion
     /// f/Hv), for the torque-constant room.
     sig_sq: f64,
+    /// The graded part of the true external force (for the gear-compliance room).
+    force_sq: f64,
 }
 
 impl Acc {
-    fn add(&mut self, e: f64, r: f64, alt: f64, sig: f64) {
+    fn add(&mut self, e: f64, r: f64, alt: f64, sig: f64, force: f64) {
         self.n += 1;
         self.sig_sq += sig * sig;
+        self.force_sq += force * force;
         self.sum_sq += e * e;
         self.max = self.max.max(e.abs());
         self.ref_sq += r * r;
@@ -405,6 +408,10 @@ pub struct EvaluatorSpec<'a> {
     /// by: a force objective's limit grows by |δ|·RMS(f)/RMS(reference), an impedance's by
     /// |δ|·RMS(f/Hv)/RMS(reference): the triangle inequality's share of what no estimate sees.
     pub torque_constant_error: &'a [f64],
+    /// The gear's compliance 1/k (rad/(N m)) per controlled joint (0 or empty: rigid). The
+    /// encoder reads the rotor, so under a force f the link yields f/k more than any estimate
+    /// sees: impedance objectives get room RMS(f)/k over RMS(reference).
+    pub gear_compliance: &'a [f64],
 }
 
 /// Accumulates the objectives tick by tick (no allocation per tick).
@@ -419,6 +426,7 @@ pub struct Evaluator {
     threshold: f64,
     bounds: Vec<Bound>,
     torque_constant_error: Vec<f64>,
+    gear_compliance: Vec<f64>,
     steady_from: f64,
     last_t: f64,
     /// Which windows take the current tick (scratch, one per window).
@@ -488,6 +496,7 @@ impl Evaluator {
             threshold: spec.threshold,
             bounds: spec.bounds.to_vec(),
             torque_constant_error: spec.torque_constant_error.to_vec(),
+            gear_compliance: spec.gear_compliance.to_vec(),
             steady_from: spec.steady_from,
             last_t: f64::NEG_INFINITY,
             active: vec![false; windows.len()],
@@ -565,7 +574,7 @@ impl Evaluator {
                     // What a torque-constant error scales: the force held, or the motion
                     // the impedance prescribes from the force.
                     let scaled = if tr.kind == Kind::Impedance { y } else { f };
-                    acc.add(e, r, alt, scaled);
+                    acc.add(e, r, alt, scaled, f);
                 }
             }
         }
@@ -639,6 +648,27 @@ impl Evaluator {
                          limit = {:.1} % + {:.1} %",
                         why.map(|w| format!("{w}; ")).unwrap_or_default(),
                         100.0 * delta,
+                        100.0 * room,
+                        100.0 * base,
+                        100.0 * room
+                    ));
+                }
+                let compliance = self.gear_compliance.get(tr.joint).copied().unwrap_or(0.0);
+                if tr.kind == Kind::Impedance && compliance > 0.0 && truth.reference_rms > ZERO_REFERENCE {
+                    let acc = &tr.sources[0].windows[w];
+                    let f_rms = (acc.force_sq / acc.n.max(1) as f64).sqrt();
+                    let room = compliance * f_rms / truth.reference_rms;
+                    let base = threshold;
+                    threshold = base + room;
+                    why = Some(format!(
+                        "{}the gear between the encoder (on the rotor) and the link is a spring of \
+                         {:.0} N m/rad: under the graded force ({:.3} N m RMS) the link yields \
+                         {:.3} mrad RMS more than the rotor, {:.1} % of the reference, which no \
+                         estimate can see; limit = {:.1} % + {:.1} %",
+                        why.map(|w| format!("{w}; ")).unwrap_or_default(),
+                        1.0 / compliance,
+                        f_rms,
+                        1e3 * compliance * f_rms,
                         100.0 * room,
                         100.0 * base,
                         100.0 * room

@@ -177,3 +177,34 @@ fn the_run_summary_fits_80_columns() {
         assert!(line.chars().count() <= 80, "{} columns: {line}", line.chars().count());
     }
 }
+
+#[test]
+fn every_flag_of_every_subcommand_has_help_text() {
+    for cmd in [
+        vec!["run"],
+        vec!["check"],
+        vec!["inspect"],
+        vec!["bench"],
+        vec!["plot"],
+        vec!["figures"],
+        vec!["verify"],
+        vec!["analyze", "pasf"],
+        vec!["analyze", "sensitivity"],
+        vec!["analyze", "stability"],
+    ] {
+        let mut args = cmd.clone();
+        args.push("--help");
+        let out = patwin().args(&args).output().unwrap();
+        assert!(out.status.success(), "{cmd:?}");
+        let text = String::from_utf8_lossy(&out.stdout);
+        for line in text.lines().filter(|l| l.trim_start().starts_with('-')) {
+            // "  -h, --help  Print help": the flag, its value name, then words.
+            let rest = line
+                .trim_start()
+                .split_whitespace()
+                .skip_while(|w| w.starts_with('-') || w.starts_with('<'))
+                .count();
+            assert!(rest > 0, "{cmd:?}: no help for `{}`", line.trim());
+        }
+    }
+}

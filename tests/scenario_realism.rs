@@ -151,3 +151,19 @@ fn bad_realism_values_are_named_by_field() {
         assert!(!err.contains("panicked"), "{tag}: {err}");
     }
 }
+
+#[test]
+fn encoder_counts_can_be_set_in_the_realism_block() {
+    let path = with_realism("pvaf", json!({"profile": "realistic", "encoder_counts": 4096}), "counts");
+    let s = Setup::from_file(&path, Some(0.01)).unwrap();
+    for (e, j) in s.twin.encoders().iter().zip(&s.description.joints) {
+        let expected = std::f64::consts::TAU / (4096.0 * j.motor.gear_ratio);
+        assert!((e.resolution - expected).abs() < 1e-15 * expected.max(1.0));
+    }
+    let path = with_realism("pvaf", json!({"encoder_counts": 0}), "counts0");
+    let out = Command::new(env!("CARGO_BIN_EXE_patwin"))
+        .args(["check", path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&out.stderr).contains("realism.encoder_counts"));
+}

@@ -128,6 +128,9 @@ pub struct RealismSpec {
     /// How the encoders count.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub encoder: Option<EncoderSpec>,
+    /// Encoder counts per motor revolution, every joint; absent: the robot files' (`motors.json`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub encoder_counts: Option<u32>,
     /// Flexible gears; absent: the profile's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub flexibility: Option<FlexibilitySpec>,
@@ -156,6 +159,8 @@ pub struct Realism {
     pub breakaway_ratio: f64,
     pub stribeck_velocity: f64,
     pub quantization: Quantization,
+    /// Encoder counts per motor revolution for every joint; `None`: the robot files'.
+    pub encoder_counts: Option<u32>,
     /// Per joint: (stiffness N m/rad, damping N m s/rad), `None` where rigid.
     pub flexibility: Vec<Option<(f64, f64)>>,
     /// True when `flexibility` is to come from the robot files' gear data (the `realistic`
@@ -255,6 +260,9 @@ impl RealismSpec {
                 EncoderSpec::Nearest
             })
             .into();
+        if self.encoder_counts == Some(0) {
+            return Err(field("encoder_counts", "0 counts per revolution: must be >= 1".into()));
+        }
         let gears_from_robot = real && self.flexibility.is_none();
         let flexibility = match &self.flexibility {
             None => vec![None; n],
@@ -312,6 +320,7 @@ impl RealismSpec {
             breakaway_ratio,
             stribeck_velocity,
             quantization,
+            encoder_counts: self.encoder_counts,
             flexibility,
             gears_from_robot,
             inertia_error: errors("inertia", &me.inertia, realistic::INERTIA_ERROR)?,

@@ -182,6 +182,9 @@ impl Setup {
             j.breakaway_friction = j.coulomb_friction * realism.breakaway_ratio;
             j.stribeck_velocity = realism.stribeck_velocity;
             j.quantization = realism.quantization;
+            if let Some(counts) = realism.encoder_counts {
+                j.encoder_counts = counts;
+            }
             j.flex = realism.flexibility[i].map(|(stiffness, damping)| FlexParams {
                 stiffness,
                 damping,

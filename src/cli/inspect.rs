@@ -6,7 +6,7 @@
 //! human text goes to a terminal or, when stdout is not a terminal, to stderr. SI units, URDF
 //! joint order.
 
-use std::io::{IsTerminal, Write};
+use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
@@ -86,12 +86,7 @@ pub fn run(args: InspectArgs) -> anyhow::Result<i32> {
         serde_json::to_writer_pretty(&mut out, &doc).context("writing JSON to stdout")?;
         writeln!(out).context("writing JSON to stdout")?;
     } else {
-        let text = human(&doc);
-        if std::io::stdout().is_terminal() {
-            print!("{text}");
-        } else {
-            print!("{text}");
-        }
+        print!("{}", human(&doc));
     }
     Ok(0)
 }

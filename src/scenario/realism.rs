@@ -230,7 +230,7 @@ impl RealismSpec {
             ));
         }
         let breakaway_ratio = pick(self.breakaway_ratio, realistic::BREAKAWAY_RATIO, 1.0);
-        if !(breakaway_ratio >= 1.0 && breakaway_ratio <= 10.0) {
+        if !(1.0..=10.0).contains(&breakaway_ratio) {
             return Err(field(
                 "breakaway_ratio",
                 format!("{breakaway_ratio} must be in [1, 10] (breakaway over Coulomb)"),

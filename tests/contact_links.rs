@@ -91,13 +91,7 @@ fn a_touch_on_link_3_gives_joints_4_to_6_no_external_torque() {
 fn pvai_records_the_touch_on_link_3_in_contact() {
     let dir = temp_dir("contact-link");
     let mut s = load("pvai");
-    s.operator
-        .as_mut()
-        .unwrap()
-        .touch
-        .as_mut()
-        .unwrap()
-        .touch_time_s = 1.0;
+    touch_at(&mut s, 1.0);
     s.events_s = vec![[1.0, 2.0]];
     s.duration_s = 2.0;
     let out = dir.join("pvai_link3.mcap");

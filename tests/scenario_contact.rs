@@ -176,13 +176,7 @@ fn pvai_yields_to_the_operator_where_position_control_presses_past_140_n() {
 fn a_lowered_limit_trips_the_protective_stop_and_it_is_recorded() {
     let dir = temp_dir("trip");
     let mut s = load("pvai");
-    s.operator
-        .as_mut()
-        .unwrap()
-        .touch
-        .as_mut()
-        .unwrap()
-        .touch_time_s = 2.0;
+    touch_at(&mut s, 2.0);
     s.duration_s = 4.0;
     // The fingertip presses the forearm with about 16 N (8 mm at 2 N/mm): above 8 N for 0.2 s.
     s.safety.operator = Some(ForceLimit {

@@ -310,17 +310,22 @@ fn check_with(
 fn accelerations_at_speed_match_the_inverse_dynamics_within_the_integrators_term() {
     let desc = load();
     for seed in [1u64, 2] {
-        let rep = check(&desc, Reference::Full, seed);
-        eprintln!("seed {seed}: {rep:?}");
-        assert!(
-            rep.bound_ratio <= 1.0,
-            "seed {seed}: residual beyond the integrator's bound: {rep:?}"
-        );
-        assert!(
-            rep.richardson_ratio <= 1.0,
-            "seed {seed}: extrapolated residual beyond its O(dt²) bound: {rep:?}"
-        );
+        assert_within_bounds(&check(&desc, Reference::Full, seed), &format!("seed {seed}"));
     }
+}
+
+/// Both ratios of a check within 1: the residual inside the integrator's term, the
+/// extrapolated one inside its O(dt²) bound.
+fn assert_within_bounds(rep: &Report, what: &str) {
+    eprintln!("{what}: {rep:?}");
+    assert!(
+        rep.bound_ratio <= 1.0,
+        "{what}: residual beyond the integrator's bound: {rep:?}"
+    );
+    assert!(
+        rep.richardson_ratio <= 1.0,
+        "{what}: extrapolated residual beyond its O(dt²) bound: {rep:?}"
+    );
 }
 
 #[test]
@@ -355,15 +360,7 @@ fn the_wrist_at_speed_matches_the_inverse_dynamics_within_the_integrators_term()
     let desc = load();
     for seed in [3u64, 4] {
         let rep = check_with(&desc, Reference::Full, seed, Speeds::Wrist);
-        eprintln!("wrist, seed {seed}: {rep:?}");
-        assert!(
-            rep.bound_ratio <= 1.0,
-            "seed {seed}: residual beyond the integrator's bound: {rep:?}"
-        );
-        assert!(
-            rep.richardson_ratio <= 1.0,
-            "seed {seed}: extrapolated residual beyond its O(dt²) bound: {rep:?}"
-        );
+        assert_within_bounds(&rep, &format!("wrist, seed {seed}"));
     }
 }
 

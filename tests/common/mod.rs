@@ -20,6 +20,15 @@ pub fn load(name: &str) -> Scenario {
     patwin::scenario::load(&scenario_path(name)).expect("bundled scenario parses")
 }
 
+/// Moves a scenario's operator touch to `t` seconds.
+pub fn touch_at(s: &mut Scenario, t: f64) {
+    s.operator
+        .as_mut()
+        .and_then(|o| o.touch.as_mut())
+        .expect("the scenario has an operator touch")
+        .touch_time_s = t;
+}
+
 /// Moves every aperiodic event `dt` seconds earlier and shortens the run by `dt`
 /// ([`Scenario::shift_events`]).
 pub fn shift_events(s: &mut Scenario, dt: f64) {

@@ -116,8 +116,15 @@ pub fn margins(c: ControlType, p: &SensitivityParams) -> Margins {
 }
 
 /// The largest DOB cutoff g (rad/s) up to `g_max` for which `c`'s loop with the other
-/// parameters of `p` is stable, by bisection (to 0.1 %); `None` when even `g_min` is not.
+/// parameters of `p` is stable, by bisection (to 0.1 %); `None` when even `g_min` is not. A
+/// sampled loop's cutoff stays below its Nyquist frequency π/ts (the discrete filter's limit),
+/// so `g_max` is capped there.
 pub fn max_stable_g(c: ControlType, p: &SensitivityParams, g_min: f64, g_max: f64) -> Option<f64> {
+    let g_max = if p.ts > 0.0 {
+        g_max.min(0.999 * std::f64::consts::PI / p.ts)
+    } else {
+        g_max
+    };
     let stable = |g: f64| {
         margins(
             c,

@@ -354,8 +354,11 @@ pub fn run(cmd: AnalyzeCommand) -> anyhow::Result<i32> {
             );
             println!("  stable: {}", if m.stable { "yes" } else { "NO" });
             match g_limit {
-                Some(g) if g >= g_max => {
-                    println!("  largest stable DOB cutoff g: above {g_max} rad/s (the search's end)")
+                Some(g) if g >= g_max.min(0.99 * std::f64::consts::PI / p.ts.max(1e-300)) => {
+                    println!(
+                        "  largest stable DOB cutoff g: {g:.0} rad/s or more (the end of the \
+                         search: --g-max, or the Nyquist frequency pi/ts)"
+                    )
                 }
                 Some(g) => println!(
                     "  largest stable DOB cutoff g: {g:.0} rad/s ({:.2}x this loop's g)",

@@ -224,7 +224,10 @@ pub fn comparison_table(ideal: &VerifyReport, realistic: &VerifyReport) -> Strin
         None => ("-".into(), "-".into(), "-".into()),
     };
     for e in &ideal.experiments {
-        let r = realistic.experiments.iter().find(|x| x.experiment == e.experiment);
+        let r = realistic
+            .experiments
+            .iter()
+            .find(|x| x.experiment == e.experiment);
         let names: Vec<&String> = {
             let mut v: Vec<&String> = e.objectives.iter().map(|o| &o.name).collect();
             for o in r.iter().flat_map(|r| &r.objectives) {

@@ -52,13 +52,18 @@ fn ctrl_c_leaves_no_progress_line_above_the_summary() {
         if let Some(s) = child.try_wait().unwrap() {
             break s;
         }
-        assert!(started.elapsed() < Duration::from_secs(30), "the run stops on Ctrl-C");
+        assert!(
+            started.elapsed() < Duration::from_secs(30),
+            "the run stops on Ctrl-C"
+        );
         std::thread::sleep(Duration::from_millis(20));
     };
     drop(pty.master);
     let out = String::from_utf8_lossy(&reader.join().unwrap()).into_owned();
     assert_eq!(status.code(), Some(130), "{out}");
-    let at = out.find("scenario ").unwrap_or_else(|| panic!("no summary in {out:?}"));
+    let at = out
+        .find("scenario ")
+        .unwrap_or_else(|| panic!("no summary in {out:?}"));
     let before = &out[..at];
     assert!(before.contains("eta"), "a progress bar was drawn: {out:?}");
     // Every frame of the bar fits the 80 columns: a line the terminal wraps is one the bar
@@ -70,7 +75,10 @@ fn ctrl_c_leaves_no_progress_line_above_the_summary() {
             "a {}-column frame: {visible:?}",
             visible.chars().count()
         );
-        assert!(!visible.contains("\x1b[1A"), "a frame that moved up a line: {visible:?}");
+        assert!(
+            !visible.contains("\x1b[1A"),
+            "a frame that moved up a line: {visible:?}"
+        );
     }
     // The last thing before the summary clears the bar's line; nothing of it follows.
     let cleared = before.rfind("\x1b[2K").expect("the bar's line is cleared");

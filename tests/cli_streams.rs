@@ -28,12 +28,21 @@ fn results_go_to_stdout() {
         .success()
         .stdout(predicate::str::contains("ok:").and(predicate::str::contains("realistic")));
     patwin()
-        .args(["analyze", "pasf", "--period", "2", "--rho", "0.01", "--points", "3"])
+        .args([
+            "analyze", "pasf", "--period", "2", "--rho", "0.01", "--points", "3",
+        ])
         .assert()
         .success()
         .stdout(predicate::str::contains("method").and(predicate::str::contains("ts 0.0001 s")));
     patwin()
-        .args(["analyze", "sensitivity", "--control", "pvaf", "--points", "3"])
+        .args([
+            "analyze",
+            "sensitivity",
+            "--control",
+            "pvaf",
+            "--points",
+            "3",
+        ])
         .assert()
         .success()
         .stdout(
@@ -45,14 +54,23 @@ fn results_go_to_stdout() {
         .args(["analyze", "stability", "--scenario", &scenario("pvaf")])
         .assert()
         .success()
-        .stdout(predicate::str::contains("phase margin").and(predicate::str::contains("largest stable DOB cutoff")));
+        .stdout(
+            predicate::str::contains("phase margin")
+                .and(predicate::str::contains("largest stable DOB cutoff")),
+        );
     patwin()
         .args(["bench", &scenario("pvaf"), "--seconds", "0.05"])
         .assert()
         .success()
         .stdout(predicate::str::contains("per tick"));
     patwin()
-        .args(["run", &scenario("pvaf"), "--duration", "0.05", "--no-record"])
+        .args([
+            "run",
+            &scenario("pvaf"),
+            "--duration",
+            "0.05",
+            "--no-record",
+        ])
         .assert()
         .success()
         .stdout(predicate::str::contains("pvaf"));
@@ -61,7 +79,9 @@ fn results_go_to_stdout() {
 #[test]
 fn an_exact_zero_gain_is_written_as_zero_not_minus_300_db() {
     patwin()
-        .args(["analyze", "pasf", "--period", "2", "--rho", "0.01", "--points", "3"])
+        .args([
+            "analyze", "pasf", "--period", "2", "--rho", "0.01", "--points", "3",
+        ])
         .assert()
         .success()
         .stdout(predicate::str::contains("zero").and(predicate::str::contains("-300.0000").not()));
@@ -105,14 +125,20 @@ fn scenario_errors_name_the_field_once_and_json_syntax_by_line() {
         .args(["check", p.to_str().unwrap()])
         .assert()
         .code(1)
-        .stderr(predicate::str::contains("gains.ki: -1").and(predicate::str::contains("ki: gains.ki").not()));
+        .stderr(
+            predicate::str::contains("gains.ki: -1")
+                .and(predicate::str::contains("ki: gains.ki").not()),
+        );
     let p = dir.join("syntax.json");
     std::fs::write(&p, "{\"name\": \"x\",\n \"robot\": ").unwrap();
     patwin()
         .args(["check", p.to_str().unwrap()])
         .assert()
         .code(1)
-        .stderr(predicate::str::contains("json: EOF while parsing").and(predicate::str::contains("line 2")));
+        .stderr(
+            predicate::str::contains("json: EOF while parsing")
+                .and(predicate::str::contains("line 2")),
+        );
 }
 
 #[test]
@@ -122,10 +148,18 @@ fn a_duration_past_the_scenario_says_what_happens() {
     let dir = common::temp_dir("cli-duration");
     let p = common::write_scenario(&dir, "short.json", j);
     patwin()
-        .args(["run", p.to_str().unwrap(), "--duration", "0.1", "--no-record"])
+        .args([
+            "run",
+            p.to_str().unwrap(),
+            "--duration",
+            "0.1",
+            "--no-record",
+        ])
         .assert()
         .success()
-        .stderr(predicate::str::contains("runs past the scenario's duration_s"));
+        .stderr(predicate::str::contains(
+            "runs past the scenario's duration_s",
+        ));
 }
 
 #[test]
@@ -138,7 +172,10 @@ fn check_names_every_problem_of_a_file() {
     j["verdict"] = serde_json::json!({"threshold": 2});
     let dir = common::temp_dir("cli-check-all");
     let p = common::write_scenario(&dir, "four.json", j);
-    let out = patwin().args(["check", p.to_str().unwrap()]).output().unwrap();
+    let out = patwin()
+        .args(["check", p.to_str().unwrap()])
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("error:")).collect();
@@ -161,7 +198,9 @@ fn check_names_every_problem_of_a_file() {
         .args(["run", p.to_str().unwrap(), "--no-record"])
         .assert()
         .code(1)
-        .stderr(predicate::str::contains("gains.ki").and(predicate::str::contains("gains.kd").not()));
+        .stderr(
+            predicate::str::contains("gains.ki").and(predicate::str::contains("gains.kd").not()),
+        );
 }
 
 #[test]
@@ -174,7 +213,11 @@ fn the_run_summary_fits_80_columns() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("objectives"), "{text}");
     for line in text.lines() {
-        assert!(line.chars().count() <= 80, "{} columns: {line}", line.chars().count());
+        assert!(
+            line.chars().count() <= 80,
+            "{} columns: {line}",
+            line.chars().count()
+        );
     }
 }
 

@@ -37,10 +37,16 @@ fn a_delayed_dob_is_stable_up_to_pi_over_twice_the_delay() {
             "delay {d}: limit {g:.1} rad/s, expected π/(2τ) = {expected:.1}"
         );
         // The phase margin of g e^(−sτ)/s at its crossover ω = g is 90° − gτ.
-        let p = SensitivityParams { g: 0.5 * expected, ..p };
+        let p = SensitivityParams {
+            g: 0.5 * expected,
+            ..p
+        };
         let m = margins(ControlType::Force, &p);
         let pm = 90.0 - (0.5 * expected * tau).to_degrees();
-        assert!((m.phase_margin_deg.unwrap() - pm).abs() < 0.2, "{m:?} vs {pm}");
+        assert!(
+            (m.phase_margin_deg.unwrap() - pm).abs() < 0.2,
+            "{m:?} vs {pm}"
+        );
         assert!((m.gain_crossover_rad_s.unwrap() - p.g).abs() < 0.002 * p.g);
     }
 }

@@ -113,7 +113,10 @@ fn check(name: &str, ending: Ending) {
 
 fn check_profile(name: &str, ending: Ending, profile: Option<Profile>) {
     let summary = graded(name, profile);
-    let name = &format!("{name} ({})", profile.map_or("realistic".into(), |p| p.to_string()));
+    let name = &format!(
+        "{name} ({})",
+        profile.map_or("realistic".into(), |p| p.to_string())
+    );
     assert_eq!(summary.ending, ending, "{name}: {:?}", summary.ending);
     assert!(
         !summary.objectives.is_empty(),

@@ -30,12 +30,18 @@ fn the_realistic_profile_sets_every_non_ideality_and_the_model_errors() {
         assert_eq!(j.stribeck_velocity, 0.02);
         assert_eq!(j.quantization, patwin::twin::Quantization::Truncate);
         // Flexible where the robot files give a gear stiffness (joints 1-3).
-        assert_eq!(j.flex.is_some(), d.motor.gear_stiffness.is_some(), "{}", d.name);
+        assert_eq!(
+            j.flex.is_some(),
+            d.motor.gear_stiffness.is_some(),
+            "{}",
+            d.name
+        );
     }
     assert!(p.joints[..3].iter().all(|j| j.flex.is_some()));
     // The controller believes 10 % more inertia, 2 % more torque constant, 10 % less friction
     // than the scenario's own nominal values.
-    let ideal = Setup::from_file_as(&scenario_path("pvaf"), Some(0.01), Some(Profile::Ideal)).unwrap();
+    let ideal =
+        Setup::from_file_as(&scenario_path("pvaf"), Some(0.01), Some(Profile::Ideal)).unwrap();
     for (real, id) in setup.nominal_joints.iter().zip(&ideal.nominal_joints) {
         assert!((real.jn / id.jn - 1.10).abs() < 1e-12);
         assert!((real.ktn / id.ktn - 1.02).abs() < 1e-12);
@@ -59,7 +65,10 @@ fn overrides_change_one_value_and_keep_the_profiles_others() {
     );
     let s = Setup::from_file(&path, Some(0.01)).unwrap();
     assert_eq!(s.twin.params().actuator.delay_ticks, 3);
-    assert_eq!(s.twin.params().actuator.amplifier_bandwidth_hz, Some(2000.0));
+    assert_eq!(
+        s.twin.params().actuator.amplifier_bandwidth_hz,
+        Some(2000.0)
+    );
     // A model_error block replaces the profile's errors: only the inertia of joint 1 is off.
     let ideal = Setup::from_file_as(&path, Some(0.01), Some(Profile::Ideal)).unwrap();
     assert!((s.nominal_joints[0].jn / ideal.nominal_joints[0].jn - 1.2).abs() < 1e-12);
@@ -80,7 +89,8 @@ fn realism_ideal_is_bit_identical_to_a_scenario_without_a_realism_block() {
         serde_json::to_string(&s).unwrap()
     };
     let a = run(Setup::from_file(&bare, Some(1.0)).unwrap());
-    let b = run(Setup::from_file_as(&scenario_path("pvaf"), Some(1.0), Some(Profile::Ideal)).unwrap());
+    let b =
+        run(Setup::from_file_as(&scenario_path("pvaf"), Some(1.0), Some(Profile::Ideal)).unwrap());
     assert_eq!(a, b);
     let c = run(Setup::from_file(&scenario_path("pvaf"), Some(1.0)).unwrap());
     assert_ne!(a, c, "the realistic twin differs");
@@ -101,22 +111,43 @@ fn the_realism_flag_runs_a_scenario_under_a_profile() {
         ])
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let out = Command::new(env!("CARGO_BIN_EXE_patwin"))
-        .args(["run", scenario_path("pvaf").to_str().unwrap(), "--realism", "perfect"])
+        .args([
+            "run",
+            scenario_path("pvaf").to_str().unwrap(),
+            "--realism",
+            "perfect",
+        ])
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("--realism") && err.contains("ideal, realistic"), "{err}");
+    assert!(
+        err.contains("--realism") && err.contains("ideal, realistic"),
+        "{err}"
+    );
 }
 
 #[test]
 fn bad_realism_values_are_named_by_field() {
     for (tag, realism, field) in [
         ("delay", json!({"delay_ticks": 1000}), "realism.delay_ticks"),
-        ("amp", json!({"amplifier_bandwidth_hz": -1}), "realism.amplifier_bandwidth_hz"),
-        ("ratio", json!({"breakaway_ratio": 0.5}), "realism.breakaway_ratio"),
+        (
+            "amp",
+            json!({"amplifier_bandwidth_hz": -1}),
+            "realism.amplifier_bandwidth_hz",
+        ),
+        (
+            "ratio",
+            json!({"breakaway_ratio": 0.5}),
+            "realism.breakaway_ratio",
+        ),
         (
             "stribeck",
             json!({"breakaway_ratio": 1.3, "stribeck_velocity_rad_per_s": 0}),
@@ -132,8 +163,16 @@ fn bad_realism_values_are_named_by_field() {
             json!({"flexibility": {"stiffness_n_m_per_rad": [0, 0, 0, 0, 0, 1e9], "damping_n_m_s_per_rad": [0, 0, 0, 0, 0, 0]}}),
             "realism.flexibility.stiffness_n_m_per_rad[5]",
         ),
-        ("inertia", json!({"model_error": {"inertia": -2}}), "realism.model_error.inertia[0]"),
-        ("mass", json!({"model_error": {"mass": [0, 0]}}), "realism.model_error.mass"),
+        (
+            "inertia",
+            json!({"model_error": {"inertia": -2}}),
+            "realism.model_error.inertia[0]",
+        ),
+        (
+            "mass",
+            json!({"model_error": {"mass": [0, 0]}}),
+            "realism.model_error.mass",
+        ),
         ("encoder", json!({"encoder": "gray"}), "realism.encoder"),
         ("profile", json!({"profile": "perfect"}), "realism.profile"),
         ("unknown", json!({"latency": 1}), "realism"),
@@ -154,7 +193,11 @@ fn bad_realism_values_are_named_by_field() {
 
 #[test]
 fn encoder_counts_can_be_set_in_the_realism_block() {
-    let path = with_realism("pvaf", json!({"profile": "realistic", "encoder_counts": 4096}), "counts");
+    let path = with_realism(
+        "pvaf",
+        json!({"profile": "realistic", "encoder_counts": 4096}),
+        "counts",
+    );
     let s = Setup::from_file(&path, Some(0.01)).unwrap();
     for (e, j) in s.twin.encoders().iter().zip(&s.description.joints) {
         let expected = std::f64::consts::TAU / (4096.0 * j.motor.gear_ratio);

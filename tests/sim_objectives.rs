@@ -266,16 +266,34 @@ fn a_torque_constant_error_widens_a_force_limit_by_what_no_estimate_sees() {
     let room = delta * f_rms / reference;
     // The truth's error is what the room is for; the limit is the threshold plus the room.
     let truth = p.truth.relative_rms_error.unwrap();
-    assert!((truth - room / (1.0 + delta)).abs() < 0.01 * room, "{truth} against {room}");
-    assert!((p.threshold - (0.05 + room / (1.0 + delta))).abs() < 1e-3, "{}", p.threshold);
-    assert!(p.threshold_why.as_deref().unwrap().contains("torque constant"));
+    assert!(
+        (truth - room / (1.0 + delta)).abs() < 0.01 * room,
+        "{truth} against {room}"
+    );
+    assert!(
+        (p.threshold - (0.05 + room / (1.0 + delta))).abs() < 1e-3,
+        "{}",
+        p.threshold
+    );
+    assert!(
+        p.threshold_why
+            .as_deref()
+            .unwrap()
+            .contains("torque constant")
+    );
     assert_eq!(p.verdict, Verdict::Pass);
     // Without the error, the same truth fails the plain 5 %.
     let s = Spec { kt_error: 0.0, ..s };
     let o = grade(&s, f64::INFINITY, |t| {
         let f = 10.0 + 5.0 * (W * t).sin();
-        let c = Commands { f_p: f, ..Commands::default() };
-        let truth = Signals { f_p: f * 0.9, ..Signals::default() };
+        let c = Commands {
+            f_p: f,
+            ..Commands::default()
+        };
+        let truth = Signals {
+            f_p: f * 0.9,
+            ..Signals::default()
+        };
         (c, truth, truth)
     });
     assert_eq!(find(&o, Part::Periodic, "steady").threshold, 0.05);
@@ -309,9 +327,20 @@ fn a_flexible_gear_widens_an_impedance_limit_by_the_deflection_no_encoder_sees()
     let run = |s: &Spec| {
         let mut ev = evaluator(s);
         for &(t, f, y) in &rows {
-            let cmd = Commands { theta_p: 0.5, ..Commands::default() };
-            let est = Signals { theta: 0.5 - y, f, ..Signals::default() };
-            let truth = Signals { theta: 0.5 - y - c * f, f, ..Signals::default() };
+            let cmd = Commands {
+                theta_p: 0.5,
+                ..Commands::default()
+            };
+            let est = Signals {
+                theta: 0.5 - y,
+                f,
+                ..Signals::default()
+            };
+            let truth = Signals {
+                theta: 0.5 - y - c * f,
+                f,
+                ..Signals::default()
+            };
             ev.push(t, &[cmd], &[truth], &[est], true);
         }
         ev.objectives()
@@ -319,11 +348,22 @@ fn a_flexible_gear_widens_an_impedance_limit_by_the_deflection_no_encoder_sees()
     let o = run(&s);
     let w = find(&o, Part::Whole, "steady");
     let truth = w.truth.relative_rms_error.unwrap();
-    assert!((truth - c * kv).abs() < 0.1 * c * kv, "truth {truth}, expected about {}", c * kv);
-    assert!((w.threshold - 0.05 - truth).abs() < 0.01, "limit {} for {truth}", w.threshold);
+    assert!(
+        (truth - c * kv).abs() < 0.1 * c * kv,
+        "truth {truth}, expected about {}",
+        c * kv
+    );
+    assert!(
+        (w.threshold - 0.05 - truth).abs() < 0.01,
+        "limit {} for {truth}",
+        w.threshold
+    );
     assert!(w.threshold_why.as_deref().unwrap().contains("gear"));
     assert_eq!(w.verdict, Verdict::Pass);
-    let rigid = run(&Spec { compliance: 0.0, ..s });
+    let rigid = run(&Spec {
+        compliance: 0.0,
+        ..s
+    });
     let w = find(&rigid, Part::Whole, "steady");
     assert_eq!(w.threshold, 0.05);
     assert_eq!(w.verdict, Verdict::Fail);

@@ -310,7 +310,10 @@ fn check_with(
 fn accelerations_at_speed_match_the_inverse_dynamics_within_the_integrators_term() {
     let desc = load();
     for seed in [1u64, 2] {
-        assert_within_bounds(&check(&desc, Reference::Full, seed), &format!("seed {seed}"));
+        assert_within_bounds(
+            &check(&desc, Reference::Full, seed),
+            &format!("seed {seed}"),
+        );
     }
 }
 

@@ -100,7 +100,10 @@ fn the_amplifier_is_a_first_order_lag_of_its_bandwidth() {
         let exact_end = 1.0 - (-w * t).exp();
         let exact_charge = t - (1.0 - (-w * t).exp()) / w;
         assert!((lag.current() - exact_end).abs() < 1e-12, "end of step {k}");
-        assert!((charge - exact_charge).abs() < 1e-15, "charge after step {k}");
+        assert!(
+            (charge - exact_charge).abs() < 1e-15,
+            "charge after step {k}"
+        );
     }
     // One time constant: 63.2 %.
     let tau = 1.0 / w;
@@ -124,9 +127,16 @@ fn the_amplifier_is_a_first_order_lag_of_its_bandwidth() {
         ts,
     );
     let first = a.step(0.8);
-    assert!(first > 0.0 && first < 0.5, "the lag's first step is below the limit: {first}");
+    assert!(
+        first > 0.0 && first < 0.5,
+        "the lag's first step is below the limit: {first}"
+    );
     let later: Vec<f64> = (0..50).map(|_| a.step(0.8)).collect();
-    assert_eq!(*later.last().unwrap(), 0.5, "then it saturates at the limit");
+    assert_eq!(
+        *later.last().unwrap(),
+        0.5,
+        "then it saturates at the limit"
+    );
 }
 
 #[test]
@@ -262,7 +272,10 @@ fn a_truncating_encoder_floors_from_its_zero_in_both_directions() {
     assert_eq!(e.measure(0.3), 0.3);
     assert_eq!(e.measure(0.3 + 0.99 * r), 0.3, "not yet a count");
     assert!((e.measure(0.3 + 1.01 * r) - (0.3 + r)).abs() < 1e-15);
-    assert!((e.measure(0.3 - 0.01 * r) - (0.3 - r)).abs() < 1e-15, "below zero: the count below");
+    assert!(
+        (e.measure(0.3 - 0.01 * r) - (0.3 - r)).abs() < 1e-15,
+        "below zero: the count below"
+    );
     // The mean error over a sweep is half a count, against the angle; a rounding encoder's is 0.
     let nearest = Encoder::new(1000, 1.0);
     let (mut mt, mut mn) = (0.0, 0.0);

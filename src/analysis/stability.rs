@@ -125,16 +125,7 @@ pub fn max_stable_g(c: ControlType, p: &SensitivityParams, g_min: f64, g_max: f6
     } else {
         g_max
     };
-    let stable = |g: f64| {
-        margins(
-            c,
-            &SensitivityParams {
-                g,
-                ..p.clone()
-            },
-        )
-        .stable
-    };
+    let stable = |g: f64| margins(c, &SensitivityParams { g, ..p.clone() }).stable;
     if !stable(g_min) {
         return None;
     }

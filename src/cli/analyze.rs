@@ -233,9 +233,7 @@ pub fn run(cmd: AnalyzeCommand) -> anyhow::Result<i32> {
                 }
                 let worst = r.points.iter().map(|p| p.error).fold(0.0, f64::max);
                 println!("largest |measured - analytic| = {worst:.3e}");
-                println!(
-                    "interference (1-F)F, eq. 7 (peak, band mean square; 5 % settling time):"
-                );
+                println!("interference (1-F)F, eq. 7 (peak, band mean square; 5 % settling time):");
                 for c in &cmp {
                     println!(
                         "  order {}: equal rho {:.4}: peak {:.3}, mean square {:.3e} ({:+.2} dB), settling {:.1} s; \
@@ -261,8 +259,8 @@ pub fn run(cmd: AnalyzeCommand) -> anyhow::Result<i32> {
             points,
             json,
         } => {
-            let (c, p) = loop_params(&loop_args)
-                .map_err(|e| anyhow::anyhow!("analyze sensitivity: {e}"))?;
+            let (c, p) =
+                loop_params(&loop_args).map_err(|e| anyhow::anyhow!("analyze sensitivity: {e}"))?;
             if !(omega_min > 0.0 && omega_max > omega_min) {
                 anyhow::bail!("analyze sensitivity: need 0 < --omega-min < --omega-max");
             }
@@ -492,9 +490,9 @@ fn loop_params(args: &LoopArgs) -> anyhow::Result<(ControlType, SensitivityParam
     }
     p.delay_s = delay_ticks as f64 * p.ts;
     let c: ControlType = match (&args.control, scenario_type) {
-        (Some(name), _) => name
-            .parse()
-            .map_err(|e: crate::control::ControlError| anyhow::anyhow!("--control: {}", e.reason()))?,
+        (Some(name), _) => name.parse().map_err(|e: crate::control::ControlError| {
+            anyhow::anyhow!("--control: {}", e.reason())
+        })?,
         (None, Some(t)) => t,
         (None, None) => anyhow::bail!("give --control TYPE or --scenario FILE"),
     };

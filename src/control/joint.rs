@@ -141,7 +141,8 @@ impl JointControl {
         if laws.iter().any(|l| l.uses(Ctrl::Kf)) && g.kf >= 0.0 {
             take(positive("gains.kf", g.kf));
         }
-        if laws.iter().any(|l| l.uses(Ctrl::Cv)) && g.ki + g.kd <= 0.0 && g.ki >= 0.0 && g.kd >= 0.0 {
+        if laws.iter().any(|l| l.uses(Ctrl::Cv)) && g.ki + g.kd <= 0.0 && g.ki >= 0.0 && g.kd >= 0.0
+        {
             take(positive("gains.kd", g.kd));
         }
         if laws.iter().any(|l| l.uses_impedance_gains()) {

@@ -437,7 +437,11 @@ fn draw_panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, panel: &Panel) -> Ar
 /// are 0 (no "-5.6e-17" from a tick computed as a sum), others have the digits the span needs.
 pub fn tick_formatter(span: f64) -> impl Fn(&f64) -> String {
     move |v: &f64| {
-        let v = if v.abs() <= 1e-9 * span.abs() { 0.0 } else { *v };
+        let v = if v.abs() <= 1e-9 * span.abs() {
+            0.0
+        } else {
+            *v
+        };
         let a = v.abs();
         if a != 0.0 && !(1e-3..1e5).contains(&a) {
             format!("{v:.1e}")

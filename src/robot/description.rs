@@ -411,7 +411,9 @@ impl RobotDescription {
                     reason: "torque_constant, current_limit and encoder_counts must be > 0, rotor_inertia >= 0".into(),
                 });
             }
-            let gear_ok = motor.gear_stiffness.is_none_or(|k| k > 0.0 && k.is_finite())
+            let gear_ok = motor
+                .gear_stiffness
+                .is_none_or(|k| k > 0.0 && k.is_finite())
                 && motor.gear_damping.is_none_or(|c| c >= 0.0 && c.is_finite())
                 && (motor.gear_damping.is_none() || motor.gear_stiffness.is_some());
             if !gear_ok {

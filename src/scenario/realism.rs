@@ -261,7 +261,10 @@ impl RealismSpec {
             })
             .into();
         if self.encoder_counts == Some(0) {
-            return Err(field("encoder_counts", "0 counts per revolution: must be >= 1".into()));
+            return Err(field(
+                "encoder_counts",
+                "0 counts per revolution: must be >= 1".into(),
+            ));
         }
         let gears_from_robot = real && self.flexibility.is_none();
         let flexibility = match &self.flexibility {
@@ -305,7 +308,11 @@ impl RealismSpec {
                 None if real && self.model_error.is_none() => vec![realistic; n],
                 None => vec![0.0; n],
             };
-            match v.iter().enumerate().find(|(_, e)| !(**e > -1.0 && **e <= 10.0)) {
+            match v
+                .iter()
+                .enumerate()
+                .find(|(_, e)| !(**e > -1.0 && **e <= 10.0))
+            {
                 Some((i, e)) => Err(field(
                     &format!("model_error.{name}[{i}]"),
                     format!("{e} must be a relative error in (-1, 10]"),

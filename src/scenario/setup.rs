@@ -185,10 +185,8 @@ impl Setup {
             if let Some(counts) = realism.encoder_counts {
                 j.encoder_counts = counts;
             }
-            j.flex = realism.flexibility[i].map(|(stiffness, damping)| FlexParams {
-                stiffness,
-                damping,
-            });
+            j.flex = realism.flexibility[i]
+                .map(|(stiffness, damping)| FlexParams { stiffness, damping });
             if let Some(f) = j.flex {
                 // The link side meets the spring explicitly: keep ts·√(k/J_l) small.
                 let jl = nominal_diag_links[i];

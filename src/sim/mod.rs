@@ -127,7 +127,11 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
         gear_compliance: &setup
             .controlled
             .iter()
-            .map(|&j| setup.twin.params().joints[j].flex.map_or(0.0, |f| 1.0 / f.stiffness))
+            .map(|&j| {
+                setup.twin.params().joints[j]
+                    .flex
+                    .map_or(0.0, |f| 1.0 / f.stiffness)
+            })
             .collect::<Vec<_>>(),
     })
     .ok();

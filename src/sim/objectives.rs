@@ -633,7 +633,11 @@ impl Evaluator {
                     // |e_truth| ≤ |e_estimate| + |δ·f| (RMS, triangle inequality).
                     threshold = base + room;
                     let what = if force {
-                        format!("the force it holds {:.1} % off ({:.3} N m RMS", 100.0 * delta.abs(), f_rms)
+                        format!(
+                            "the force it holds {:.1} % off ({:.3} N m RMS",
+                            100.0 * delta.abs(),
+                            f_rms
+                        )
                     } else {
                         format!(
                             "the force {:.1} % off, so the motion f/Hv it yields by is off as much \
@@ -654,7 +658,10 @@ impl Evaluator {
                     ));
                 }
                 let compliance = self.gear_compliance.get(tr.joint).copied().unwrap_or(0.0);
-                if tr.kind == Kind::Impedance && compliance > 0.0 && truth.reference_rms > ZERO_REFERENCE {
+                if tr.kind == Kind::Impedance
+                    && compliance > 0.0
+                    && truth.reference_rms > ZERO_REFERENCE
+                {
                     let acc = &tr.sources[0].windows[w];
                     let f_rms = (acc.force_sq / acc.n.max(1) as f64).sqrt();
                     let room = compliance * f_rms / truth.reference_rms;

@@ -160,7 +160,10 @@ impl Summary {
         };
         line("ending", &ending);
         line("wall force", &format!("max {:.1} N", self.max_wall_force_n));
-        line("operator", &format!("max {:.1} N", self.max_operator_force_n));
+        line(
+            "operator",
+            &format!("max {:.1} N", self.max_operator_force_n),
+        );
         match &self.protective_stop {
             Some(t) => line(
                 "safety",
@@ -210,7 +213,9 @@ impl Summary {
                     Some(t) => (t.rms_error, t.units),
                     None => (o.truth.rms_error, o.units),
                 };
-                let name = short_joint(&o.name).replace("(event ", "(ev ").replace(" s)", ")");
+                let name = short_joint(&o.name)
+                    .replace("(event ", "(ev ")
+                    .replace(" s)", ")");
                 let rms = if rms != 0.0 && rms.abs() < 0.01 {
                     format!("{rms:.2e}")
                 } else {

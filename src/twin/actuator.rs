@@ -86,7 +86,9 @@ impl Actuator {
         Self {
             motor,
             pending: std::iter::repeat_n(0.0, params.delay_ticks).collect(),
-            lag: params.amplifier_bandwidth_hz.map(|f| AmplifierLag::new(f, ts)),
+            lag: params
+                .amplifier_bandwidth_hz
+                .map(|f| AmplifierLag::new(f, ts)),
         }
     }
 

@@ -68,7 +68,10 @@ impl FlexibleJoint {
     /// meet: action and reaction are then equal, and the pair conserves momentum (a link given
     /// the spring torque of the step's start instead would leave a drag of k·ts on the rotor).
     pub fn step(&mut self, motor_torque: f64, link_angle: f64, link_velocity: f64, ts: f64) -> f64 {
-        let FlexParams { stiffness: k, damping: c } = self.params;
+        let FlexParams {
+            stiffness: k,
+            damping: c,
+        } = self.params;
         if self.braked {
             // The brake holds the rotor; the link meets the spring as it stands.
             self.velocity = 0.0;

@@ -44,8 +44,8 @@ pub use actuator::{Actuator, ActuatorParams, AmplifierLag};
 pub use build::ArmHandles;
 pub use encoder::{Encoder, Quantization};
 pub use flex::{FlexParams, FlexibleJoint};
-pub use friction::DryFriction;
 pub use forces::BodyWrenches;
+pub use friction::DryFriction;
 pub use motor::Motor;
 pub use params::{DEFAULT_TS, JointParams, TwinParams};
 
@@ -230,8 +230,11 @@ impl Twin {
             .iter()
             .map(|p| Actuator::new(p.motor, &params.actuator, params.ts))
             .collect();
-        let friction: Vec<DryFriction> =
-            params.joints.iter().map(JointParams::dry_friction).collect();
+        let friction: Vec<DryFriction> = params
+            .joints
+            .iter()
+            .map(JointParams::dry_friction)
+            .collect();
         let stribeck = (0..n).filter(|&i| friction[i].has_static_peak()).collect();
         let flex = params
             .joints

@@ -183,26 +183,15 @@ pub fn loop_lags(p: &SensitivityParams, omega: f64) -> Complex<f64> {
     x
 }
 
-fn has_lags(p: &SensitivityParams) -> bool {
-    p.delay_s > 0.0 || p.ts > 0.0 || p.amplifier_hz > 0.0 || p.g_pd > 0.0
-}
-
 /// Complementary sensitivity T(jω) (with the loop's lags where `p` has them).
 pub fn complementary_sensitivity(
     c: ControlType,
     p: &SensitivityParams,
     omega: f64,
 ) -> Complex<f64> {
-    let s = Complex::new(0.0, omega);
-    let one = Complex::new(1.0, 0.0);
-    let q = one * p.g / (s + p.g);
-    let ze = one * p.d + p.k / s;
-    let kc = loop_gain(c, p, omega);
-    if !has_lags(p) {
-        return -(q * s + kc) / (s + (one - q) * ze / p.mn + kc);
-    }
-    let forward = loop_lags(p, omega) * (q * s + kc);
-    -forward / (dob_denominator(p, q, omega) * (s + ze / p.mn) + forward)
+    // T = −L/(1 + L): the modelling error sees the loop's complementary sensitivity.
+    let l = loop_transfer(c, p, omega);
+    -l / (1.0 + l)
 }
 
 /// `1 − Q`, or for a sampled loop `1 − Q e^(−s ts)`: the DOB estimates the disturbance from the

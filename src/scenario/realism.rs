@@ -163,9 +163,6 @@ pub struct Realism {
     pub encoder_counts: Option<u32>,
     /// Per joint: (stiffness N m/rad, damping N m s/rad), `None` where rigid.
     pub flexibility: Vec<Option<(f64, f64)>>,
-    /// True when `flexibility` is to come from the robot files' gear data (the `realistic`
-    /// profile without a `flexibility` field; see [`Realism::with_gears`]).
-    pub gears_from_robot: bool,
     /// Relative errors per joint (inertia, torque constant, friction) and per moving link (mass).
     pub inertia_error: Vec<f64>,
     pub torque_constant_error: Vec<f64>,
@@ -190,20 +187,12 @@ pub mod realistic {
     pub const MASS_ERROR: f64 = 0.05;
 }
 
-impl Realism {
-    /// Takes the flexible joints from the robot files' gears (`(stiffness, damping)` per joint,
-    /// `None` where the files give none) when the profile asks for them.
-    pub fn with_gears(mut self, gears: impl IntoIterator<Item = Option<(f64, f64)>>) -> Self {
-        if self.gears_from_robot {
-            self.flexibility = gears.into_iter().collect();
-        }
-        self
-    }
-}
-
 impl RealismSpec {
-    /// The values for an `n`-joint arm; an error names the field (under `realism.`).
-    pub fn resolve(&self, n: usize) -> Result<Realism, (String, String)> {
+    /// The values for an arm whose robot files give the gears `robot_gears` (per joint,
+    /// `(stiffness, damping)` or `None`: the `realistic` profile's flexible joints unless the
+    /// block gives its own `flexibility`); an error names the field (under `realism.`).
+    pub fn resolve(&self, robot_gears: &[Option<(f64, f64)>]) -> Result<Realism, (String, String)> {
+        let n = robot_gears.len();
         let field = |f: &str, reason: String| (format!("realism.{f}"), reason);
         let real = self.profile == Profile::Realistic;
         let pick = |x: Option<f64>, realistic: f64, ideal: f64| {
@@ -266,8 +255,8 @@ impl RealismSpec {
                 "0 counts per revolution: must be >= 1".into(),
             ));
         }
-        let gears_from_robot = real && self.flexibility.is_none();
         let flexibility = match &self.flexibility {
+            None if real => robot_gears.to_vec(),
             None => vec![None; n],
             Some(f) => {
                 for (name, v) in [
@@ -329,7 +318,6 @@ impl RealismSpec {
             quantization,
             encoder_counts: self.encoder_counts,
             flexibility,
-            gears_from_robot,
             inertia_error: errors("inertia", &me.inertia, realistic::INERTIA_ERROR)?,
             torque_constant_error: errors(
                 "torque_constant",

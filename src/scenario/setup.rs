@@ -135,21 +135,22 @@ impl Setup {
             .to_vec();
         let names: Vec<String> = description.joints.iter().map(|j| j.name.clone()).collect();
 
-        let realism = s
-            .realism
-            .resolve(n)
-            .unwrap_or_else(|(field, reason)| {
-                // Go on with the ideal arm, to check the rest.
-                errs.push(err(&field, reason));
-                RealismSpec::profile(Profile::Ideal)
-                    .resolve(n)
-                    .expect("the ideal profile resolves")
-            })
-            .with_gears(description.joints.iter().map(|j| {
+        let gears: Vec<Option<(f64, f64)>> = description
+            .joints
+            .iter()
+            .map(|j| {
                 j.motor
                     .gear_stiffness
                     .map(|k| (k, j.motor.gear_damping.unwrap_or(0.0)))
-            }));
+            })
+            .collect();
+        let realism = s.realism.resolve(&gears).unwrap_or_else(|(field, reason)| {
+            // Go on with the ideal arm, to check the rest.
+            errs.push(err(&field, reason));
+            RealismSpec::profile(Profile::Ideal)
+                .resolve(&gears)
+                .expect("the ideal profile resolves")
+        });
 
         // Link-side inertia of each joint at the initial posture, without the rotor (the
         // robot files' values: the check of a flexible gear's stiffness below).

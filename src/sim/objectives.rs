@@ -286,17 +286,21 @@ impl Acc {
         self.alt_sq += alt * alt;
     }
 
+    /// The RMS of a sum of squares `sq` over the window's ticks.
+    fn rms(&self, sq: f64) -> f64 {
+        (sq / self.n.max(1) as f64).sqrt()
+    }
+
     /// The grade against the command's reference, or against the fallback `alt` when the
     /// command held still over the window.
     fn grade(&self, alt: Reference) -> (Grade, bool) {
-        let n = self.n.max(1) as f64;
-        let rms = (self.sum_sq / n).sqrt();
-        let mut reference = (self.ref_sq / n).sqrt();
+        let rms = self.rms(self.sum_sq);
+        let mut reference = self.rms(self.ref_sq);
         let still = reference < ZERO_REFERENCE;
         if still {
             reference = match alt {
                 Reference::None => 0.0,
-                _ => (self.alt_sq / n).sqrt(),
+                _ => self.rms(self.alt_sq),
             };
         }
         let grade = Grade {
@@ -307,6 +311,21 @@ impl Acc {
         };
         (grade, still)
     }
+}
+
+/// Widens `threshold` by `room` (relative) for an error no estimate can see, and adds
+/// `reason` with the sum to `why`.
+fn widen(threshold: &mut f64, why: &mut Option<String>, room: f64, reason: String) {
+    let base = *threshold;
+    *threshold = base + room;
+    let before = why.take().map(|w| format!("{w}; ")).unwrap_or_default();
+    *why = Some(format!(
+        "{before}{reason}, {:.1} % of the reference, which no estimate can see; limit = {:.1} % + \
+         {:.1} %",
+        100.0 * room,
+        100.0 * base,
+        100.0 * room
+    ));
 }
 
 /// How a tracker's reference is formed.
@@ -624,62 +643,52 @@ impl Evaluator {
                     .get(tr.joint)
                     .copied()
                     .unwrap_or(0.0);
-                let scaled_by_kt = force || tr.kind == Kind::Impedance;
-                if scaled_by_kt && delta != 0.0 && truth.reference_rms > ZERO_REFERENCE {
-                    let acc = &tr.sources[0].windows[w];
-                    let f_rms = (acc.sig_sq / acc.n.max(1) as f64).sqrt();
-                    let room = delta.abs() * f_rms / truth.reference_rms;
-                    let base = threshold;
+                let acc = &tr.sources[0].windows[w];
+                let graded = truth.reference_rms > ZERO_REFERENCE;
+                if (force || tr.kind == Kind::Impedance) && delta != 0.0 && graded {
                     // |e_truth| ≤ |e_estimate| + |δ·f| (RMS, triangle inequality).
-                    threshold = base + room;
+                    let f_rms = acc.rms(acc.sig_sq);
                     let what = if force {
                         format!(
-                            "the force it holds {:.1} % off ({:.3} N m RMS",
+                            "the force it holds {:.1} % off ({:.3} N m RMS)",
                             100.0 * delta.abs(),
                             f_rms
                         )
                     } else {
                         format!(
                             "the force {:.1} % off, so the motion f/Hv it yields by is off as much \
-                             ({:.3} mrad RMS",
+                             ({:.3} mrad RMS)",
                             100.0 * delta.abs(),
                             1e3 * f_rms
                         )
                     };
-                    why = Some(format!(
-                        "{}the controller's torque constant is {:+.1} % off the truth: the RTOB \
-                         reads {what}, {:.1} % of the reference), which no estimate can see; \
-                         limit = {:.1} % + {:.1} %",
-                        why.map(|w| format!("{w}; ")).unwrap_or_default(),
-                        100.0 * delta,
-                        100.0 * room,
-                        100.0 * base,
-                        100.0 * room
-                    ));
+                    widen(
+                        &mut threshold,
+                        &mut why,
+                        delta.abs() * f_rms / truth.reference_rms,
+                        format!(
+                            "the controller's torque constant is {:+.1} % off the truth: the RTOB \
+                             reads {what}",
+                            100.0 * delta
+                        ),
+                    );
                 }
                 let compliance = self.gear_compliance.get(tr.joint).copied().unwrap_or(0.0);
-                if tr.kind == Kind::Impedance
-                    && compliance > 0.0
-                    && truth.reference_rms > ZERO_REFERENCE
-                {
-                    let acc = &tr.sources[0].windows[w];
-                    let f_rms = (acc.force_sq / acc.n.max(1) as f64).sqrt();
-                    let room = compliance * f_rms / truth.reference_rms;
-                    let base = threshold;
-                    threshold = base + room;
-                    why = Some(format!(
-                        "{}the gear between the encoder (on the rotor) and the link is a spring of \
-                         {:.0} N m/rad: under the graded force ({:.3} N m RMS) the link yields \
-                         {:.3} mrad RMS more than the rotor, {:.1} % of the reference, which no \
-                         estimate can see; limit = {:.1} % + {:.1} %",
-                        why.map(|w| format!("{w}; ")).unwrap_or_default(),
-                        1.0 / compliance,
-                        f_rms,
-                        1e3 * compliance * f_rms,
-                        100.0 * room,
-                        100.0 * base,
-                        100.0 * room
-                    ));
+                if tr.kind == Kind::Impedance && compliance > 0.0 && graded {
+                    let f_rms = acc.rms(acc.force_sq);
+                    widen(
+                        &mut threshold,
+                        &mut why,
+                        compliance * f_rms / truth.reference_rms,
+                        format!(
+                            "the gear between the encoder (on the rotor) and the link is a spring \
+                             of {:.0} N m/rad: under the graded force ({:.3} N m RMS) the link \
+                             yields {:.3} mrad RMS more than the rotor",
+                            1.0 / compliance,
+                            f_rms,
+                            1e3 * compliance * f_rms
+                        ),
+                    );
                 }
                 let graded_s = tr.sources[0].windows[w].n as f64 * self.ts;
                 let verdict = match (reference, truth.relative_rms_error) {

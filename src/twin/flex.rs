@@ -75,7 +75,7 @@ impl FlexibleJoint {
         if self.braked {
             // The brake holds the rotor; the link meets the spring as it stands.
             self.velocity = 0.0;
-            return k * (self.angle - link_angle) - c * link_velocity;
+            return self.spring_torque(link_angle, link_velocity);
         }
         let jm = self.rotor_inertia;
         let v0 = self.velocity;

@@ -38,12 +38,13 @@ impl JointParams {
     /// breakaway torque above Coulomb, plain Coulomb friction otherwise (so that setting
     /// `coulomb_friction` alone, e.g. to 0, is what it says).
     pub fn dry_friction(&self) -> DryFriction {
-        if self.stribeck_velocity > 0.0 && self.breakaway_friction > self.coulomb_friction {
-            DryFriction {
-                coulomb: self.coulomb_friction,
-                breakaway: self.breakaway_friction,
-                stribeck_velocity: self.stribeck_velocity,
-            }
+        let f = DryFriction {
+            coulomb: self.coulomb_friction,
+            breakaway: self.breakaway_friction,
+            stribeck_velocity: self.stribeck_velocity,
+        };
+        if f.has_static_peak() {
+            f
         } else {
             DryFriction::coulomb(self.coulomb_friction)
         }

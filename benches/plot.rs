@@ -15,13 +15,7 @@ fn main() {
             let setup =
                 patwin::scenario::Setup::from_file(Path::new("scenarios/pvaf.json"), Some(5.0))
                     .expect("scenario");
-            patwin::sim::run(
-                setup,
-                patwin::sim::RunOptions {
-                    out: Some(path.clone()),
-                    ..Default::default()
-                },
-            );
+            patwin::sim::run(setup, patwin::sim::RunOptions::recording(&path));
             path
         }
     };

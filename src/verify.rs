@@ -161,9 +161,8 @@ fn run_one(path: &Path, opts: &VerifyOptions) -> ExperimentResult {
     let summary = sim::run(
         setup,
         RunOptions {
-            out,
             interrupt: opts.interrupt.clone(),
-            ..RunOptions::default()
+            ..out.map(RunOptions::recording).unwrap_or_default()
         },
     );
     result(path, summary)

@@ -96,13 +96,7 @@ fn run_joint_1(g: f64, jn: f64) -> (Ending, f64) {
         th2 = th1;
         th1 = th;
     };
-    let summary = sim::run(
-        setup,
-        RunOptions {
-            observer: Some(&mut obs),
-            ..RunOptions::default()
-        },
-    );
+    let summary = sim::run(setup, RunOptions::default().observe(&mut obs));
     (summary.ending, (sum / n.max(1) as f64).sqrt())
 }
 

@@ -39,13 +39,7 @@ fn record(dir: &Path) -> PathBuf {
     let path = dir.join("pvaf_short.mcap");
     let setup = patwin::scenario::Setup::from_file(Path::new("scenarios/pvaf.json"), Some(0.5))
         .expect("scenario builds");
-    patwin::sim::run(
-        setup,
-        patwin::sim::RunOptions {
-            out: Some(path.clone()),
-            ..Default::default()
-        },
-    );
+    patwin::sim::run(setup, patwin::sim::RunOptions::recording(&path));
     assert!(path.exists());
     path
 }

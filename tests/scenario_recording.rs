@@ -17,13 +17,7 @@ fn a_run_records_every_topic_of_the_contract() {
     let out = dir.join("pvaf.mcap");
     let s = load("pvaf");
     let setup = patwin::scenario::Setup::build(s, &scenario_path("pvaf"), Some(0.5)).unwrap();
-    let summary = patwin::sim::run(
-        setup,
-        patwin::sim::RunOptions {
-            out: Some(out.clone()),
-            ..Default::default()
-        },
-    );
+    let summary = patwin::sim::run(setup, patwin::sim::RunOptions::recording(&out));
     assert_eq!(summary.steps, 5000);
     let rec = summarize(&out).unwrap();
     assert!(rec.finalized, "not finalized");

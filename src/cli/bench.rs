@@ -30,9 +30,8 @@ pub fn run(args: BenchArgs) -> anyhow::Result<i32> {
     let summary = sim::run(
         setup,
         RunOptions {
-            out: Some(out.clone()),
             measure: true,
-            ..RunOptions::default()
+            ..RunOptions::recording(&out)
         },
     );
     let bytes = summary.recording.as_ref().map(|r| r.bytes).unwrap_or(0);

@@ -138,10 +138,13 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
     let summary = sim::run(
         setup,
         RunOptions {
-            out: (!args.no_record).then_some(out),
             interrupt: Some(interrupt_flag()),
             progress: Some(&mut progress),
-            ..RunOptions::default()
+            ..if args.no_record {
+                RunOptions::default()
+            } else {
+                RunOptions::recording(out)
+            }
         },
     );
     if let Some(bar) = &bar {

@@ -80,11 +80,11 @@ pub fn run(
     };
     let summary = sim::run(
         setup,
-        RunOptions {
-            out,
-            observer: Some(&mut obs),
-            ..RunOptions::default()
-        },
+        match out {
+            Some(path) => RunOptions::recording(path),
+            None => RunOptions::default(),
+        }
+        .observe(&mut obs),
     );
     (summary, samples)
 }

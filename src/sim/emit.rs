@@ -1,0 +1,145 @@
+//! The emit stage: the [`Tick`] a sink receives, built from the twin's truth, the controller's
+//! signals and the contact forces of one tick, and the `/scene` of a run.
+
+use crate::control::{Commands, JointTick};
+use crate::record::tick::{
+    CommandSample, ContactSample, JointsSample, PaSample, Poses, SceneEntity, SceneShape,
+    TaskSample, Tick, Values,
+};
+use crate::scenario::Setup;
+use crate::sim::Signals;
+
+/// The wall and the operator for `/scene`.
+pub(super) fn scene(setup: &Setup) -> Vec<SceneEntity> {
+    let mut out = Vec::new();
+    if let Some(w) = setup.environment.wall() {
+        out.push(SceneEntity {
+            id: "wall".into(),
+            frame_id: "wall".into(),
+            pose: w.plate_pose,
+            shape: SceneShape::Cube {
+                size: crate::contact::Wall::SIZE,
+            },
+            rgba: [0.85, 0.55, 0.2, 0.8],
+        });
+    }
+    if let Some(op) = setup.environment.operator() {
+        let (pose, shape) = match op.pad() {
+            Some(pad) => (
+                pad,
+                SceneShape::Cube {
+                    size: [
+                        2.0 * crate::contact::operator::PALM_RADIUS,
+                        2.0 * crate::contact::operator::PAD_HALF_WIDTH,
+                        2.0 * crate::contact::operator::PAD_HALF_WIDTH,
+                    ],
+                },
+            ),
+            None => (
+                nalgebra::Isometry3::identity(),
+                SceneShape::Sphere {
+                    diameter: op.marker_diameter(),
+                },
+            ),
+        };
+        out.push(SceneEntity {
+            id: "operator".into(),
+            frame_id: "operator".into(),
+            pose,
+            shape,
+            rgba: [0.95, 0.75, 0.6, 0.9],
+        });
+    }
+    out
+}
+
+pub(super) fn make_tick(
+    setup: &Setup,
+    ticks: &[JointTick],
+    truth: &[Signals],
+    cmds: &[Commands],
+    forces: &crate::contact::ContactForces,
+    with_poses: bool,
+) -> Tick {
+    let st = setup.twin.state();
+    let sel = |f: &dyn Fn(&JointTick) -> f64| -> Values {
+        setup.controlled.iter().map(|&j| f(&ticks[j])).collect()
+    };
+    let cmd = |f: &dyn Fn(&Commands) -> f64| -> Values { cmds.iter().map(f).collect() };
+    let first = ticks[setup.controlled[0]];
+    let tool = setup
+        .twin
+        .frame_pose(setup.description.tool())
+        .translation
+        .vector;
+    let tc = setup.commands.tool_command();
+    let poses = with_poses.then(|| Poses {
+        links: (0..setup.description.links.len())
+            .map(|i| setup.twin.link_pose(i))
+            .collect(),
+        operator: setup
+            .environment
+            .operator()
+            .map(|o| o.pose(setup.twin.world()))
+            .unwrap_or_else(nalgebra::Isometry3::identity),
+        wall: setup
+            .environment
+            .wall()
+            .map(|w| w.pose(setup.twin.world()))
+            .unwrap_or_else(nalgebra::Isometry3::identity),
+    });
+    Tick {
+        time_ns: (setup.twin.steps() as f64 * setup.scenario.ts_s * 1e9).round() as u64,
+        joints: JointsSample {
+            position: Values::from_slice(&st.position),
+            velocity: Values::from_slice(&st.velocity),
+            velocity_measured: ticks.iter().map(|x| x.v).collect(),
+            torque: Values::from_slice(&st.torque),
+            current: Values::from_slice(&st.current),
+        },
+        pa: PaSample {
+            position: sel(&|x| x.theta),
+            position_periodic: sel(&|x| x.theta_p),
+            position_aperiodic: sel(&|x| x.theta_a),
+            velocity: sel(&|x| x.v),
+            velocity_periodic: sel(&|x| x.v_p),
+            velocity_aperiodic: sel(&|x| x.v_a),
+            force: sel(&|x| x.f),
+            force_periodic: sel(&|x| x.f_p),
+            force_aperiodic: sel(&|x| x.f_a),
+        },
+        truth: PaSample {
+            position: truth.iter().map(|x| x.theta).collect(),
+            position_periodic: truth.iter().map(|x| x.theta_p).collect(),
+            position_aperiodic: truth.iter().map(|x| x.theta_a).collect(),
+            velocity: truth.iter().map(|x| x.v).collect(),
+            velocity_periodic: truth.iter().map(|x| x.v_p).collect(),
+            velocity_aperiodic: truth.iter().map(|x| x.v_a).collect(),
+            force: truth.iter().map(|x| x.f).collect(),
+            force_periodic: truth.iter().map(|x| x.f_p).collect(),
+            force_aperiodic: truth.iter().map(|x| x.f_a).collect(),
+        },
+        command: CommandSample {
+            mode: first.mode.name(),
+            position_periodic: cmd(&|c| c.theta_p),
+            position_aperiodic: cmd(&|c| c.theta_a),
+            velocity_periodic: cmd(&|c| c.v_p),
+            velocity_aperiodic: cmd(&|c| c.v_a),
+            force_periodic: cmd(&|c| c.f_p),
+            force_aperiodic: cmd(&|c| c.f_a),
+            rho: first.rho,
+        },
+        task: TaskSample {
+            tool_position: [tool.x, tool.y, tool.z],
+            tool_position_command: [tc.x, tc.y, tc.z],
+        },
+        contact: ContactSample {
+            wall_force: forces.wall_n,
+            operator_force: forces.operator_n,
+            protective_stop: setup.twin.is_stopped(),
+            wall_at: forces.wall_at.map(|a| (a.point.coords.into(), a.link)),
+            operator_at: forces.operator_at.map(|a| (a.point.coords.into(), a.link)),
+        },
+        poses,
+    }
+}

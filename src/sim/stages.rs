@@ -1,0 +1,260 @@
+//! The stages of one tick, in order: [`Stages::sense`] -> [`Stages::control`] ->
+//! [`Stages::observe`] -> [`Stages::actuate`] -> [`Stages::step`] -> [`Stages::contact`]; the
+//! emit stage ([`super::emit`]) hands the result to the sinks.
+//!
+//! [`Stages`] holds what lives from tick to tick besides the setup: the buffers of the loop,
+//! the truth graders and the run's running maxima.
+
+use crate::contact::ContactForces;
+use crate::control::{Commands, JointInput, JointTick};
+use crate::scenario::Setup;
+use crate::sim::VELOCITY_MARGIN;
+use crate::sim::objectives::{self, Evaluator, EvaluatorSpec, Signals};
+use crate::sim::summary::Ending;
+use crate::sim::truth::{EstimatorGrader, TruthObserver};
+
+/// The loop's state between ticks.
+pub(super) struct Stages {
+    n: usize,
+    pub names: Vec<String>,
+    pub controlled_names: Vec<String>,
+    vel_limits: Vec<f64>,
+    current_limits: Vec<f64>,
+    /// Nominal gravity torques at the measured posture (N m).
+    tau_g: Vec<f64>,
+    /// The controllers' currents of this tick (A), all joints.
+    pub currents: Vec<f64>,
+    /// The controllers' outputs of this tick, all joints.
+    pub ticks: Vec<JointTick>,
+    cmds_all: Vec<Commands>,
+    tau_ext: Vec<f64>,
+    estimates: Vec<Signals>,
+    pub evaluator: Option<Evaluator>,
+    pub truth: Option<TruthObserver>,
+    pub estimator_grader: EstimatorGrader,
+    pub saturated_ticks: Vec<u64>,
+    pub max_wall: f64,
+    pub max_op: f64,
+    tool_start: nalgebra::Point3<f64>,
+    /// The contact forces of the last step.
+    pub forces: ContactForces,
+}
+
+impl Stages {
+    pub fn new(setup: &Setup) -> Self {
+        let s = &setup.scenario;
+        let ts = s.ts_s;
+        let n = setup.twin.dof();
+        let m = setup.controlled.len();
+        let names: Vec<String> = setup
+            .description
+            .joints
+            .iter()
+            .map(|j| j.name.clone())
+            .collect();
+        let controlled_names: Vec<String> =
+            setup.controlled.iter().map(|&j| names[j].clone()).collect();
+        let pasf = &s.control.pasf;
+        let steady_from = if s.control.control_type.is_pa() {
+            pasf.t_switch + 2.0 * pasf.period
+        } else {
+            2.0 * pasf.period
+        };
+        let imp: Vec<(f64, f64, f64)> = (0..m)
+            .map(|k| {
+                let g = &s.control.gains;
+                let at = |v: &Vec<f64>| v.get(k).copied().unwrap_or(0.0);
+                (at(&g.jv), at(&g.dv), at(&g.kv))
+            })
+            .collect();
+        let theta0: Vec<f64> = setup.controlled.iter().map(|&j| setup.q0[j]).collect();
+        let preload = setup.commands.preload().to_vec();
+        let bounds: Vec<objectives::Bound> = s
+            .verdict
+            .bounds
+            .iter()
+            .map(|b| objectives::Bound {
+                objective: b.objective.clone(),
+                window: b.window.clone(),
+                relative: b.relative,
+                why: b.why.clone(),
+            })
+            .collect();
+        let per_controlled = |f: &dyn Fn(usize) -> f64| -> Vec<f64> {
+            setup.controlled.iter().map(|&j| f(j)).collect()
+        };
+        let evaluator = Evaluator::new(&EvaluatorSpec {
+            control: s.control.control_type,
+            joints: &controlled_names,
+            impedance: &imp,
+            theta0: &theta0,
+            preload: &preload,
+            ts,
+            steady_from,
+            end: setup.duration_s,
+            events: &s.events_s,
+            arc_radius: setup.commands.arc_radius(),
+            threshold: s.verdict.threshold,
+            bounds: &bounds,
+            torque_constant_error: &per_controlled(&|j| setup.realism.torque_constant_error[j]),
+            gear_compliance: &per_controlled(&|j| {
+                setup.twin.params().joints[j]
+                    .flex
+                    .map_or(0.0, |f| 1.0 / f.stiffness)
+            }),
+        })
+        .ok();
+        Stages {
+            n,
+            vel_limits: setup
+                .description
+                .joints
+                .iter()
+                .map(|j| j.velocity_limit)
+                .collect(),
+            current_limits: setup
+                .twin
+                .params()
+                .joints
+                .iter()
+                .map(|p| p.motor.current_limit)
+                .collect(),
+            names,
+            controlled_names,
+            tau_g: vec![0.0; n],
+            currents: vec![0.0; n],
+            ticks: Vec::with_capacity(n),
+            cmds_all: vec![Commands::default(); n],
+            tau_ext: vec![0.0; n],
+            estimates: vec![Signals::default(); m],
+            evaluator,
+            truth: TruthObserver::new(pasf, ts, m).ok(),
+            estimator_grader: EstimatorGrader::new(m, steady_from, &s.events_s),
+            saturated_ticks: vec![0; n],
+            max_wall: 0.0,
+            max_op: 0.0,
+            tool_start: setup.commands.tool_command(),
+            forces: ContactForces::default(),
+        }
+    }
+
+    /// Sense: the nominal gravity at the measured posture and the commands of this instant.
+    pub fn sense(&mut self, setup: &mut Setup) -> Result<(), Ending> {
+        let t = setup.twin.time();
+        setup
+            .model
+            .gravity_torques_into(setup.twin.measured_positions(), &mut self.tau_g);
+        setup
+            .commands
+            .eval(t)
+            .map_err(|e| Ending::Failed(e.to_string()))?;
+        let cmds = setup.commands.last();
+        for j in 0..self.n {
+            self.cmds_all[j] = Commands {
+                theta_p: setup.q0[j],
+                ..Commands::default()
+            };
+        }
+        for (kk, &j) in setup.controlled.iter().enumerate() {
+            self.cmds_all[j] = cmds[kk];
+        }
+        Ok(())
+    }
+
+    /// Control: every joint's controller from the sensed values (the controller knows its own
+    /// last output, never the drive's current).
+    pub fn control(&mut self, setup: &mut Setup) {
+        let t = setup.twin.time();
+        let theta = setup.twin.measured_positions();
+        self.ticks.clear();
+        for j in 0..self.n {
+            let input = JointInput {
+                t,
+                theta: theta[j],
+                i_ref_prev: self.currents[j],
+                tau_gravity: self.tau_g[j],
+                cmd: self.cmds_all[j],
+            };
+            let out = setup.controllers[j].step(&input);
+            self.currents[j] = out.current;
+            self.ticks.push(out);
+        }
+    }
+
+    /// Observe: the truth at the sensing instant beside the estimates (the true state now and
+    /// the external torques of the step that led here, what the RTOB saw), for the graders.
+    pub fn observe(&mut self, setup: &Setup) {
+        let t = setup.twin.time();
+        self.tau_ext.iter_mut().for_each(|x| *x = 0.0);
+        setup
+            .environment
+            .add_external_joint_torques(&setup.twin, &mut self.tau_ext);
+        let st = setup.twin.state();
+        let Some(tr) = &mut self.truth else {
+            return;
+        };
+        let c = &setup.controlled;
+        let signals = tr.observe(
+            t,
+            c.iter().map(|&j| st.position[j]),
+            c.iter().map(|&j| st.velocity[j]),
+            c.iter().map(|&j| -self.tau_ext[j]),
+        );
+        for (e, &j) in self.estimates.iter_mut().zip(c) {
+            *e = Signals::from(&self.ticks[j]);
+        }
+        let running = !setup.twin.is_stopped();
+        if let Some(ev) = &mut self.evaluator {
+            ev.push(t, setup.commands.last(), signals, &self.estimates, running);
+        }
+        self.estimator_grader
+            .push(t, signals, &self.estimates, running);
+    }
+
+    /// Actuate: the currents to the drives; counts the joints at their current limit.
+    pub fn actuate(&mut self, setup: &mut Setup) {
+        setup.twin.set_currents(&self.currents);
+        for (j, count) in self.saturated_ticks.iter_mut().enumerate() {
+            let i = setup.twin.state().current[j];
+            if !setup.twin.is_stopped() && i.abs() >= self.current_limits[j] {
+                *count += 1;
+            }
+        }
+    }
+
+    /// Step: the environment moves (the operator along its path), the physics steps.
+    pub fn step(&mut self, setup: &mut Setup) {
+        let tool_shift = setup.commands.tool_command() - self.tool_start;
+        setup.environment.before_step(&mut setup.twin, tool_shift);
+        setup.twin.step();
+    }
+
+    /// Contact: the contact forces of the step, the safety monitor (a trip is a protective
+    /// stop) and the divergence check.
+    pub fn contact(&mut self, setup: &mut Setup) -> Option<Ending> {
+        let trip = setup.environment.after_step(&mut setup.twin);
+        self.forces = setup.environment.forces();
+        self.max_wall = self.max_wall.max(self.forces.wall_n);
+        self.max_op = self.max_op.max(self.forces.operator_n);
+        let mut ending = trip.map(|_| Ending::ProtectiveStop);
+        let st = setup.twin.state();
+        if !setup.twin.is_finite() {
+            ending = Some(Ending::Diverged(format!(
+                "non-finite joint state at t = {:.4} s",
+                setup.twin.time()
+            )));
+        } else if let Some(j) =
+            (0..self.n).find(|&j| st.velocity[j].abs() > VELOCITY_MARGIN * self.vel_limits[j])
+        {
+            ending = Some(Ending::Diverged(format!(
+                "{} at {:.2} rad/s exceeds {}x its velocity limit {:.2} rad/s at t = {:.4} s",
+                self.names[j],
+                st.velocity[j],
+                VELOCITY_MARGIN,
+                self.vel_limits[j],
+                setup.twin.time()
+            )));
+        }
+        ending
+    }
+}

@@ -16,5 +16,6 @@ pub mod record;
 pub mod robot;
 pub mod scenario;
 pub mod sim;
+pub mod sweep;
 pub mod twin;
 pub mod verify;

@@ -9,6 +9,7 @@ pub mod figures;
 pub mod inspect;
 pub mod plot;
 pub mod run;
+pub mod sweep;
 pub mod verify;
 
 /// Digital twin of a MOTOMAN YR-UPJ3 arm for periodic/aperiodic motion control.
@@ -39,6 +40,9 @@ pub enum Command {
     /// The paper's nine experiments in parallel, every objective graded from the twin's truth
     /// against its threshold: one table, exit 2 if any fails.
     Verify(verify::VerifyArgs),
+    /// Many runs of a scenario over axes of its fields, on every core or as a Slurm job
+    /// array's shards; `sweep collect` merges the shards, `sweep plot` draws the results.
+    Sweep(sweep::SweepArgs),
     /// PNG figures of a recording in the style of the paper's Fig. 9 and 10.
     Plot(plot::PlotArgs),
     /// The paper's analysis figures (Fig. 3, 4, 5, 7) from patwin's own code, PNG + CSV.
@@ -57,6 +61,7 @@ pub fn main() -> i32 {
         Command::Plot(a) => plot::run(a),
         Command::Figures(a) => figures::run(a),
         Command::Verify(a) => verify::run(a),
+        Command::Sweep(a) => sweep::run(a),
     };
     match result {
         Ok(code) => code,

@@ -350,17 +350,18 @@ impl Scenario {
         ] {
             for (key, waves) in map {
                 for (i, w) in waves.iter().enumerate() {
-                    if w.omega_rad_per_s == 0.0 || w.amplitude == 0.0 {
+                    let omega = w.omega();
+                    if omega == 0.0 || w.amplitude == 0.0 {
                         continue;
                     }
-                    let k = w.omega_rad_per_s * period / std::f64::consts::TAU;
+                    let k = omega * period / std::f64::consts::TAU;
                     if (k - k.round()).abs() > 1e-6 {
                         out.push(format!(
                             "commands.{name}.{key}[{i}]: ω = {} rad/s (period {:.4} s) is not a \
                              harmonic of the PASF period Π = {period} s (ωΠ/2π = {k:.4}): the \
                              PASF takes it as aperiodic",
-                            w.omega_rad_per_s,
-                            std::f64::consts::TAU / w.omega_rad_per_s.abs()
+                            omega,
+                            std::f64::consts::TAU / omega.abs()
                         ));
                     }
                 }

@@ -14,13 +14,18 @@ pub enum WaveError {
     /// The window closes before it opens.
     #[error("{field}: until_s must be after from_s")]
     EmptyWindow { field: String },
+    /// `period_s` is not a positive number, or is given beside `omega_rad_per_s`.
+    #[error("{field}: {reason}")]
+    Period { field: String, reason: String },
 }
 
 impl WaveError {
     /// The wave the error is about.
     pub fn field(&self) -> &str {
         match self {
-            WaveError::NotFinite { field } | WaveError::EmptyWindow { field } => field,
+            WaveError::NotFinite { field }
+            | WaveError::EmptyWindow { field }
+            | WaveError::Period { field, .. } => field,
         }
     }
 }
@@ -36,6 +41,9 @@ pub struct Wave {
     /// Angular frequency (rad/s).
     #[serde(default)]
     pub omega_rad_per_s: f64,
+    /// The sine's period (s), instead of `omega_rad_per_s`: ω = 2π/period_s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub period_s: Option<f64>,
     #[serde(default)]
     pub phase_rad: f64,
     /// Start of the window (s, exclusive); the sine's time origin.
@@ -47,6 +55,12 @@ pub struct Wave {
 }
 
 impl Wave {
+    /// Angular frequency (rad/s): `omega_rad_per_s`, or 2π/`period_s` when that is given.
+    pub fn omega(&self) -> f64 {
+        self.period_s
+            .map_or(self.omega_rad_per_s, |p| std::f64::consts::TAU / p)
+    }
+
     fn active(&self, t: f64) -> bool {
         // The first window starts at t = 0 inclusive so that a command holds from the start.
         (t > self.from_s || (self.from_s <= 0.0 && t >= 0.0)) && self.until_s.is_none_or(|u| t <= u)
@@ -57,8 +71,7 @@ impl Wave {
         if !self.active(t) {
             return 0.0;
         }
-        self.offset
-            + self.amplitude * (self.omega_rad_per_s * (t - self.from_s) + self.phase_rad).sin()
+        self.offset + self.amplitude * (self.omega() * (t - self.from_s) + self.phase_rad).sin()
     }
 
     /// Time derivative at `t` (per s).
@@ -66,9 +79,8 @@ impl Wave {
         if !self.active(t) {
             return 0.0;
         }
-        self.amplitude
-            * self.omega_rad_per_s
-            * (self.omega_rad_per_s * (t - self.from_s) + self.phase_rad).cos()
+        let w = self.omega();
+        self.amplitude * w * (w * (t - self.from_s) + self.phase_rad).cos()
     }
 
     /// Checks the numbers; `field` names the wave in errors.
@@ -84,6 +96,21 @@ impl Wave {
             return Err(WaveError::NotFinite {
                 field: field.to_string(),
             });
+        }
+        match self.period_s {
+            Some(p) if !(p > 0.0 && p.is_finite()) => {
+                return Err(WaveError::Period {
+                    field: field.to_string(),
+                    reason: format!("period_s {p} s must be a positive number"),
+                });
+            }
+            Some(_) if self.omega_rad_per_s != 0.0 => {
+                return Err(WaveError::Period {
+                    field: field.to_string(),
+                    reason: "give omega_rad_per_s or period_s, not both".into(),
+                });
+            }
+            _ => {}
         }
         if let Some(u) = self.until_s {
             if u <= self.from_s {

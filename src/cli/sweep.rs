@@ -141,6 +141,7 @@ fn run_sweep(args: SweepRunArgs) -> anyhow::Result<i32> {
             },
             interrupt: Some(super::run::interrupt_flag()),
             progress: Some(&progress),
+            limit: None,
         },
     );
     if let Some(bar) = &bar {

@@ -122,6 +122,8 @@ pub struct SweepOptions<'a> {
     pub interrupt: Option<Arc<AtomicBool>>,
     /// Called with (cases done, cases to run, the row just written) after every case.
     pub progress: Option<&'a (dyn Fn(usize, usize, &Row) + Sync)>,
+    /// Only the first this many cases (of this shard): a benchmark's subset.
+    pub limit: Option<usize>,
 }
 
 /// The manifest of a results directory (`sweep.json`).
@@ -211,6 +213,7 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepRepo
     }
     let mine: Vec<usize> = (0..sweep.len())
         .filter(|i| opts.shard.is_none_or(|s| i % s.count == s.index))
+        .take(opts.limit.unwrap_or(usize::MAX))
         .collect();
     let journal_path = dir.join(JOURNAL);
     let done = read_journal(&journal_path, |r| {

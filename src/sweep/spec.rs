@@ -538,10 +538,13 @@ fn range_values(r: &RangeSpec) -> Result<Vec<f64>, (&'static str, String)> {
                 return r.to;
             }
             let u = k as f64 / (n - 1).max(1) as f64;
-            match r.spacing {
+            let x = match r.spacing {
                 Spacing::Linear => r.from + u * (r.to - r.from),
                 Spacing::Log => (r.from.ln() + u * (r.to.ln() - r.from.ln())).exp(),
-            }
+            };
+            // 15 significant digits: 1.8 + 2·0.05 is 1.9, as a user would write it, not
+            // 1.9000000000000001.
+            format!("{x:.14e}").parse().unwrap_or(x)
         })
         .collect())
 }
@@ -582,7 +585,15 @@ mod tests {
             spacing: Spacing::Log,
         })
         .unwrap();
-        assert!((log[1] - 10.0).abs() < 1e-12 && log[2] == 100.0, "{log:?}");
+        assert_eq!(log, vec![1.0, 10.0, 100.0]);
+        let tenths = range_values(&RangeSpec {
+            from: 1.8,
+            to: 2.2,
+            steps: 9,
+            spacing: Spacing::Linear,
+        })
+        .unwrap();
+        assert_eq!(tenths[2], 1.9, "{tenths:?}");
         assert!(
             range_values(&RangeSpec {
                 from: 0.0,

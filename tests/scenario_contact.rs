@@ -131,6 +131,7 @@ fn joint1_push(name: &str) -> (f64, Ending) {
         phase_rad: std::f64::consts::FRAC_PI_2,
         from_s: 0.0,
         until_s: None,
+        period_s: None,
     };
     s.commands = CommandSpec {
         units: Units::Task,

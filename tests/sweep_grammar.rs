@@ -21,7 +21,10 @@ fn write_sweep(dir: &Path, file: &str, scenario: &str, mut doc: Value) -> PathBu
 }
 
 fn load(doc: Value) -> Result<Sweep, String> {
-    let dir = common::temp_dir("sweep-grammar");
+    // One directory per call: the tests of this file run in parallel.
+    static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = N.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+    let dir = common::temp_dir(&format!("sweep-grammar-{n}"));
     let p = write_sweep(&dir, "s.json", "pvaf", doc);
     Sweep::load(&p).map_err(|e| e.to_string())
 }
@@ -148,9 +151,14 @@ fn scale_multiplies_every_number_and_null_removes_a_field() {
 fn bad_sweep_files_name_the_file_and_the_field() {
     let cases: Vec<(Value, &str, &str)> = vec![
         (
-            json!({"axes": [{"path": "control.gains.kff[0]", "values": [1]}]}),
+            json!({"axes": [{"path": "control.gains.kff", "values": [1]}]}),
             "axes[0].path",
             "unknown field `kff`",
+        ),
+        (
+            json!({"axes": [{"path": "control.gains.kff[0]", "values": [1]}]}),
+            "axes[0].path",
+            "control.gains.kff is absent from the scenario",
         ),
         (
             json!({"axes": [{"path": "wall.stifness_n_per_m", "values": [1]}]}),
@@ -226,7 +234,7 @@ fn bad_sweep_files_name_the_file_and_the_field() {
         (json!({"axes": []}), "axes", "at least one axis"),
         (
             json!({"axes": [{"path": "wall.stiffness_n_per_m", "values": [1]}], "sede": 1}),
-            "(top level)",
+            "sede",
             "unknown field `sede`",
         ),
         (

@@ -232,7 +232,7 @@ fn cli_interrupt_then_resume() {
     let file = write_sweep(&dir, None);
     let out = dir.join("out");
     let bin = assert_cmd::cargo::cargo_bin("patwin");
-    let mut child = std::process::Command::new(&bin)
+    let child = std::process::Command::new(&bin)
         .args([
             "sweep",
             file.to_str().unwrap(),

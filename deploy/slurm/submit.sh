@@ -10,7 +10,8 @@
 # --timeout with --wait: after S seconds cancel both jobs and exit 124.
 # SBATCH_ARGS go to both sbatch calls (e.g. --partition=..., --time=...); sbatch's SBATCH_*
 # environment variables work too. PATWIN names the binary (default: patwin on PATH).
-# Prints sweep_job=ID and collect_job=ID on stdout. Logs go to OUT_DIR/slurm/.
+# Prints sweep_job=ID and collect_job=ID on stdout. Logs go to OUT_DIR/slurm/. The same command
+# again resumes an interrupted or failed sweep: every shard skips the cases it has rows for.
 set -euo pipefail
 
 HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -48,10 +49,12 @@ else
 fi
 [[ -x $patwin ]] || die "PATWIN $patwin is not an executable"
 sweep=$(realpath "$sweep")
-# Shards of an earlier run would be merged with this one's: insist on a fresh directory.
-if compgen -G "$out/shard-*" >/dev/null || [[ -e $out/results.csv ]]; then
-    die "$out already holds a sweep's results; remove them or choose another OUT_DIR"
-fi
+# The same command again resumes: each shard reruns only its cases without a row (patwin
+# refuses a shard directory of another sweep). Shards of another count would not be merged.
+for d in "$out"/shard-*-of-*; do
+    [[ -e $d ]] || continue
+    [[ $d == *-of-"$tasks" ]] || die "$out holds shards of another task count ($(basename "$d")); use TASKS=${d##*-of-} to resume them, or another OUT_DIR"
+done
 mkdir -p "$out/slurm"
 out=$(realpath "$out")
 

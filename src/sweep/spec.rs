@@ -291,7 +291,14 @@ impl Sweep {
         let sweep_probe = |v: &Value| -> Result<(), String> {
             crate::scenario::parse(&scenario_path, &v.to_string())
                 .map(|_| ())
-                .map_err(|e| format!("in the scenario: {}: {}", e.field, e.reason))
+                .map_err(|e| {
+                    // The position is in the JSON patwin generated, not in a file: drop it.
+                    let reason = match e.reason.rfind(" at line ") {
+                        Some(i) => &e.reason[..i],
+                        None => &e.reason,
+                    };
+                    format!("in the scenario: {}: {reason}", e.field)
+                })
         };
         sweep_probe(&base).map_err(|r| err("set", r))?;
         if spec.axes.is_empty() {
@@ -373,7 +380,10 @@ impl Sweep {
                 let mut s = base.clone();
                 axis.apply(&mut s, v).map_err(|r| err(&at("path"), r))?;
                 sweep_probe(&s).map_err(|r| {
-                    let f = if field == "values" {
+                    // An unknown field is the path's fault, whatever the value.
+                    let f = if r.contains("unknown field") {
+                        "path".to_string()
+                    } else if field == "values" {
                         format!("values[{k}]")
                     } else {
                         field.to_string()

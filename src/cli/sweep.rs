@@ -219,6 +219,19 @@ fn collect(dir: &std::path::Path) -> anyhow::Result<i32> {
 }
 
 fn plot(args: PlotArgs) -> anyhow::Result<i32> {
-    let _ = args;
-    anyhow::bail!("sweep plot: not built yet")
+    if let Some(out) = &args.out {
+        super::run::check_output_dir("--out", out)?;
+    }
+    let fig = crate::plot::sweep::plot_sweep(
+        &args.dir,
+        &crate::plot::sweep::SweepPlotOptions {
+            metrics: args.metrics,
+            x: args.x,
+            y: args.y,
+            out: args.out,
+            force_limit_n: None,
+        },
+    )?;
+    println!("wrote {}", fig.file.display());
+    Ok(0)
 }

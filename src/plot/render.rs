@@ -20,7 +20,7 @@ pub const FONT: &str = "sans-serif";
 static FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
-fn register_font() {
+pub(crate) fn register_font() {
     REGISTER.call_once(|| {
         // The bytes are a valid TrueType font (checked by the tests): cannot fail.
         let _ = plotters::style::register_font(FONT, FontStyle::Normal, FONT_BYTES);

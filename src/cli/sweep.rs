@@ -64,17 +64,22 @@ pub struct PlotArgs {
     /// The sweep's results directory.
     pub dir: PathBuf,
     /// Metrics to draw, one panel each (default: the sweep file's `plot.metrics`): an
-    /// objective's name ("joint_1_s periodic position", "... @event" for its event window,
-    /// "... estimate" for the controller's own view), max_operator_force_n, max_wall_force_n
-    /// or saturation.
+    /// objective's name as the summary shows it ("joint_1_s periodic position", "... @event"
+    /// for its event window, "... estimate" for the controller's own view),
+    /// max_operator_force_n, max_wall_force_n or saturation.
     #[arg(long = "metric")]
     pub metrics: Vec<String>,
     /// The axis across (a field path of the sweep's axes).
     #[arg(long)]
     pub x: Option<String>,
-    /// The axis up, for a heatmap.
+    /// The axis up, for a heatmap ("none": each metric against --x, one line per value of the
+    /// other axes).
     #[arg(long)]
     pub y: Option<String>,
+    /// The limit drawn for force metrics (N; default the sweep file's plot.force_limit_n, else
+    /// the scenario's transient limit).
+    #[arg(long, value_name = "N")]
+    pub force_limit: Option<f64>,
     /// The PNG file (default <dir>/<sweep name>.png).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -229,7 +234,7 @@ fn plot(args: PlotArgs) -> anyhow::Result<i32> {
             x: args.x,
             y: args.y,
             out: args.out,
-            force_limit_n: None,
+            force_limit_n: args.force_limit,
         },
     )?;
     println!("wrote {}", fig.file.display());

@@ -1351,12 +1351,23 @@ fn draw_heat(
         RGBColor(90, 90, 90),
     ))?;
     let bar_y = |v: f64| bottom - (heat.scale.t(v) * (bottom - top) as f64).round() as i32;
-    let shown_limits: Vec<f64> = heat
+    let mut shown_limits: Vec<f64> = heat
         .limits
         .iter()
         .copied()
         .filter(|l| heat.scale.contains(*l))
         .collect();
+    // Limits that differ from case to case (derived rooms): their range, marked at its ends
+    // and joined, one label.
+    let span = shown_limits.len() > 2;
+    if span {
+        let (lo, hi) = shown_limits
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &l| {
+                (a.min(l), b.max(l))
+            });
+        shown_limits = vec![lo, hi];
+    }
     let limit_ys: Vec<i32> = shown_limits.iter().map(|&l| bar_y(l)).collect();
     for v in heat.scale.ticks() {
         let y = bar_y(v);
@@ -1370,13 +1381,22 @@ fn draw_heat(
             font(TICK).pos(Pos::new(HPos::Left, VPos::Center)),
         ))?;
     }
-    for &y in &limit_ys {
+    if span {
+        root.draw(&Rectangle::new(
+            [(bx0 - 5, limit_ys[1]), (bx0 - 3, limit_ys[0])],
+            BOUNDARY.filled(),
+        ))?;
+    }
+    for (k, &y) in limit_ys.iter().enumerate() {
         root.draw(&Rectangle::new(
             [(bx0 - 5, y - 1), (bx1 + 5, y + 1)],
             BOUNDARY.filled(),
         ))?;
+        if span && k == 0 {
+            continue;
+        }
         root.draw(&Text::new(
-            "limit",
+            if span { "limits" } else { "limit" },
             (bx1 + 7, y),
             (FONT, TICK)
                 .into_font()

@@ -202,11 +202,11 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepRepo
              choose another --out, or delete the directory to start over",
             dir.display()
         ),
-        Ok(_) => {}
         Err(_) if dir.join(MANIFEST).exists() => {
             anyhow::bail!("{}: not a sweep manifest", dir.join(MANIFEST).display())
         }
-        Err(_) => crate::output::write_atomic(
+        // The same cases: the manifest takes the file's name, description and plot.
+        _ => crate::output::write_atomic(
             &dir.join(MANIFEST),
             serde_json::to_string_pretty(&manifest)?.as_bytes(),
         )?,

@@ -483,10 +483,14 @@ impl Sweep {
         Ok(s)
     }
 
-    /// A fingerprint of what the cases run: the spec and the base scenario's text (with
-    /// `set` applied). Results in a directory are resumed only under the same fingerprint.
+    /// A fingerprint of what the cases run: the axes, the seed, the duration and the base
+    /// scenario (with `set` applied); not the name, the description or the plot. Results in a
+    /// directory are resumed only under the same fingerprint.
     pub fn fingerprint(&self) -> String {
-        let doc = serde_json::json!({ "sweep": self.spec, "scenario": self.base });
+        let s = &self.spec;
+        let doc = serde_json::json!({
+            "axes": s.axes, "seed": s.seed, "duration_s": s.duration_s, "scenario": self.base,
+        });
         format!("{:016x}", fnv1a(doc.to_string().as_bytes()))
     }
 }

@@ -18,6 +18,7 @@
 //!
 //! [`read`] reads recordings back (summary, and the custom topics as columns for plotting).
 
+pub mod encode;
 pub mod read;
 pub mod schema;
 pub mod tick;

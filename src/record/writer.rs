@@ -1,5 +1,5 @@
-//! The MCAP side of the recorder: owns the file and the `mcap::Writer`, encodes every tick into
-//! the contract topics. Runs on the recorder thread (see [`super::Recorder`]).
+//! The MCAP side of the recorder: owns the file and the `mcap::Writer`, and writes what the
+//! [`TickEncoder`] makes of every tick. Runs on the recorder thread (see [`super::Recorder`]).
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -7,16 +7,12 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use crossbeam_channel::Receiver;
-use foxglove::Encode;
-use foxglove::messages::{FrameTransforms, SceneUpdate};
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Compression, McapError, WriteOptions};
 
-use super::schema::{
-    self, Command, Contact, Joints, Pa, SchemaDef, Task, TfLayout, custom_schema, foxglove_schema,
-};
-use super::tick::{PaSample, SceneEntity, Tick};
-use super::{RecordError, RecorderConfig, topics};
+use super::encode::{self, EncodeError, EncoderConfig, N_CHANNELS, ROBOT_DESCRIPTION, TickEncoder};
+use super::tick::{SceneEntity, Tick};
+use super::{RecordError, RecorderConfig};
 
 /// What the simulation thread sends to the recorder thread. Ticks go in batches
 /// ([`super::BATCH_TICKS`]): one channel operation, and at most one wake-up of a waiting recorder
@@ -45,56 +41,20 @@ const ZSTD_LEVEL: u32 = 1;
 /// Uncompressed chunk size (bytes): about 0.1 s of a 6-joint run per chunk.
 const CHUNK_SIZE: u64 = 1024 * 1024;
 
-// Channel slots, in the order the channels are registered.
-const JOINTS: usize = 0;
-const PA: usize = 1;
-const COMMAND: usize = 2;
-const TASK: usize = 3;
-const CONTACT: usize = 4;
-const TF: usize = 5;
-const ROBOT_DESCRIPTION: usize = 6;
-const SCENE: usize = 7;
-const TRUTH: usize = 8;
-const N_CHANNELS: usize = 9;
-
 pub(crate) struct Sink {
+    out: McapOut,
+    encoder: TickEncoder,
+}
+
+/// The file and its channels: where the encoder's messages go.
+struct McapOut {
     writer: mcap::Writer<BufWriter<File>>,
     path: PathBuf,
     /// The target, locked; the writer fills its temporary file until `finish` renames it.
     claim: crate::output::Claim,
     channel_ids: [u16; N_CHANNELS],
     sequences: [u32; N_CHANNELS],
-    buf: Vec<u8>,
-    joints_msg: Joints,
-    pa_msg: Pa,
-    truth_msg: Pa,
-    command_msg: Command,
-    contact_msg: Contact,
-    /// Names of the links a contact is on (`RecorderConfig::contact_links`).
-    contact_links: Vec<String>,
-    tf_layout: TfLayout,
-    tf_msg: FrameTransforms,
-    scene: Vec<SceneEntity>,
     messages: u64,
-}
-
-/// Replaces the contents of `dst` with `src`, keeping its allocation.
-fn refill(dst: &mut Vec<f64>, src: &[f64]) {
-    dst.clear();
-    dst.extend_from_slice(src);
-}
-
-/// Refills a `patwin.Pa` message (`/pa` or `/truth`) from a tick's sample.
-fn refill_pa(msg: &mut Pa, p: &PaSample) {
-    refill(&mut msg.position, &p.position);
-    refill(&mut msg.position_periodic, &p.position_periodic);
-    refill(&mut msg.position_aperiodic, &p.position_aperiodic);
-    refill(&mut msg.velocity, &p.velocity);
-    refill(&mut msg.velocity_periodic, &p.velocity_periodic);
-    refill(&mut msg.velocity_aperiodic, &p.velocity_aperiodic);
-    refill(&mut msg.force, &p.force);
-    refill(&mut msg.force_periodic, &p.force_periodic);
-    refill(&mut msg.force_aperiodic, &p.force_aperiodic);
 }
 
 /// An `mcap` error as text, with the underlying I/O error (the `mcap` message alone does not say
@@ -146,71 +106,78 @@ impl Sink {
             .create(BufWriter::with_capacity(1 << 20, file))
             .map_err(|e| write_err(&path, "writing the MCAP header", mcap_reason(&e)))?;
 
-        let tf_layout = TfLayout::new(&cfg.urdf_text, &cfg.link_names, &cfg.base_frame);
-        let tf_msg = tf_layout.template();
-        let mut sink = Sink {
+        let mut out = McapOut {
             writer,
             path,
             claim,
             channel_ids: [0; N_CHANNELS],
             sequences: [0; N_CHANNELS],
-            buf: Vec::with_capacity(4096),
-            joints_msg: Joints {
-                name: cfg.joint_names.clone(),
-                ..Joints::default()
-            },
-            pa_msg: Pa {
-                joint: cfg.controlled_joints.clone(),
-                ..Pa::default()
-            },
-            truth_msg: Pa {
-                joint: cfg.controlled_joints.clone(),
-                ..Pa::default()
-            },
-            command_msg: Command::default(),
-            contact_msg: Contact::default(),
-            contact_links: cfg.contact_links.clone(),
-            tf_layout,
-            tf_msg,
-            scene: Vec::new(),
             messages: 0,
         };
-        sink.metadata("scenario", [("json", cfg.scenario_json.as_str())])?;
-        sink.metadata("patwin", [("version", env!("CARGO_PKG_VERSION"))])?;
-
-        let defs: [(usize, &str, SchemaDef); N_CHANNELS] = [
-            (JOINTS, topics::JOINTS, custom_schema::<Joints>()),
-            (PA, topics::PA, custom_schema::<Pa>()),
-            (COMMAND, topics::COMMAND, custom_schema::<Command>()),
-            (TASK, topics::TASK, custom_schema::<Task>()),
-            (CONTACT, topics::CONTACT, custom_schema::<Contact>()),
-            (TF, topics::TF, foxglove_schema::<FrameTransforms>()),
-            (
-                ROBOT_DESCRIPTION,
-                topics::ROBOT_DESCRIPTION,
-                schema::robot_description_schema(),
-            ),
-            (SCENE, topics::SCENE, foxglove_schema::<SceneUpdate>()),
-            (TRUTH, topics::TRUTH, custom_schema::<Pa>()),
-        ];
-        for (slot, topic, def) in defs {
-            let schema_id = sink
+        out.metadata("scenario", [("json", cfg.scenario_json.as_str())])?;
+        out.metadata("patwin", [("version", env!("CARGO_PKG_VERSION"))])?;
+        for (slot, topic, def) in encode::channels() {
+            let schema_id = out
                 .writer
                 .add_schema(&def.name, def.encoding, &def.data)
-                .map_err(|e| write_err(&sink.path, "adding a schema", mcap_reason(&e)))?;
-            sink.channel_ids[slot] = sink
+                .map_err(|e| write_err(&out.path, "adding a schema", mcap_reason(&e)))?;
+            out.channel_ids[slot] = out
                 .writer
                 .add_channel(schema_id, topic, def.message_encoding, &BTreeMap::new())
-                .map_err(|e| write_err(&sink.path, "adding a channel", mcap_reason(&e)))?;
+                .map_err(|e| write_err(&out.path, "adding a channel", mcap_reason(&e)))?;
         }
-
-        let mut urdf = Vec::with_capacity(cfg.urdf_text.len() + 4);
-        schema::encode_ros1_string(&cfg.urdf_text, &mut urdf);
-        sink.write_raw(ROBOT_DESCRIPTION, 0, &urdf)?;
+        out.write_raw(
+            ROBOT_DESCRIPTION,
+            0,
+            &TickEncoder::robot_description(&cfg.urdf_text),
+        )?;
+        let mut sink = Sink {
+            out,
+            encoder: TickEncoder::new(&EncoderConfig {
+                joint_names: &cfg.joint_names,
+                controlled_joints: &cfg.controlled_joints,
+                contact_links: &cfg.contact_links,
+                urdf_text: &cfg.urdf_text,
+                link_names: &cfg.link_names,
+                base_frame: &cfg.base_frame,
+            }),
+        };
         sink.write_scene(0, cfg.scene.clone())?;
         Ok(sink)
     }
 
+    /// Writes the every-tick topics and, when the tick carries poses, `/tf`.
+    pub fn write_tick(&mut self, tick: &Tick) -> Result<(), RecordError> {
+        let out = &mut self.out;
+        let result = self
+            .encoder
+            .write_tick(tick, &mut |slot, t, data| out.write_raw(slot, t, data));
+        result.map_err(|e| self.out.encode_err(e))
+    }
+
+    /// Writes a `/scene` update (entities, and deletions of the ids that disappeared).
+    pub fn write_scene(
+        &mut self,
+        time_ns: u64,
+        entities: Vec<SceneEntity>,
+    ) -> Result<(), RecordError> {
+        let out = &mut self.out;
+        let result = self
+            .encoder
+            .write_scene(time_ns, entities, &mut |slot, t, data| {
+                out.write_raw(slot, t, data)
+            });
+        result.map_err(|e| self.out.encode_err(e))
+    }
+
+    /// Finalizes the file (last chunk, summary with statistics, chunk and metadata indexes,
+    /// footer), flushes it and returns the totals.
+    pub fn finish(self) -> Result<WriterReport, RecordError> {
+        self.out.finish()
+    }
+}
+
+impl McapOut {
     fn metadata<'a>(
         &mut self,
         name: &str,
@@ -243,115 +210,11 @@ impl Sink {
         }
     }
 
-    fn write_msg<T: Encode>(
-        &mut self,
-        slot: usize,
-        time_ns: u64,
-        msg: &T,
-    ) -> Result<(), RecordError> {
-        let mut buf = std::mem::take(&mut self.buf);
-        buf.clear();
-        let result = match msg.encode(&mut buf) {
-            Ok(()) => self.write_raw(slot, time_ns, &buf),
-            Err(e) => Err(write_err(&self.path, "encoding a message", e)),
-        };
-        self.buf = buf;
-        result
-    }
-
-    /// Writes the every-tick topics and, when the tick carries poses, `/tf`.
-    pub fn write_tick(&mut self, tick: &Tick) -> Result<(), RecordError> {
-        let t = tick.time_ns;
-        // The messages live in the sink and are refilled: no allocation per tick once their
-        // buffers have grown to the arm's width.
-        let mut joints = std::mem::take(&mut self.joints_msg);
-        let j = &tick.joints;
-        refill(&mut joints.position, &j.position);
-        refill(&mut joints.velocity, &j.velocity);
-        refill(&mut joints.velocity_measured, &j.velocity_measured);
-        refill(&mut joints.torque, &j.torque);
-        refill(&mut joints.current, &j.current);
-        let result = self.write_msg(JOINTS, t, &joints);
-        self.joints_msg = joints;
-        result?;
-
-        let mut pa = std::mem::take(&mut self.pa_msg);
-        refill_pa(&mut pa, &tick.pa);
-        let result = self.write_msg(PA, t, &pa);
-        self.pa_msg = pa;
-        result?;
-
-        let mut truth = std::mem::take(&mut self.truth_msg);
-        refill_pa(&mut truth, &tick.truth);
-        let result = self.write_msg(TRUTH, t, &truth);
-        self.truth_msg = truth;
-        result?;
-
-        let mut command = std::mem::take(&mut self.command_msg);
-        let c = &tick.command;
-        command.mode = c.mode;
-        refill(&mut command.position_periodic, &c.position_periodic);
-        refill(&mut command.position_aperiodic, &c.position_aperiodic);
-        refill(&mut command.velocity_periodic, &c.velocity_periodic);
-        refill(&mut command.velocity_aperiodic, &c.velocity_aperiodic);
-        refill(&mut command.force_periodic, &c.force_periodic);
-        refill(&mut command.force_aperiodic, &c.force_aperiodic);
-        command.rho = c.rho;
-        let result = self.write_msg(COMMAND, t, &command);
-        self.command_msg = command;
-        result?;
-
-        let msg = Task {
-            tool_position: tick.task.tool_position,
-            tool_position_command: tick.task.tool_position_command,
-        };
-        self.write_msg(TASK, t, &msg)?;
-
-        let mut contact = std::mem::take(&mut self.contact_msg);
-        let c = &tick.contact;
-        contact.wall_force = c.wall_force;
-        contact.operator_force = c.operator_force;
-        contact.protective_stop = c.protective_stop;
-        let names = &self.contact_links;
-        let place = |at: Option<([f64; 3], u16)>, point: &mut [f64; 3], link: &mut String| {
-            link.clear();
-            match at {
-                Some((p, l)) => {
-                    *point = p;
-                    link.push_str(names.get(l as usize).map_or("", String::as_str));
-                }
-                None => *point = [f64::NAN; 3],
-            }
-        };
-        place(c.wall_at, &mut contact.wall_point, &mut contact.wall_link);
-        place(
-            c.operator_at,
-            &mut contact.operator_point,
-            &mut contact.operator_link,
-        );
-        let result = self.write_msg(CONTACT, t, &contact);
-        self.contact_msg = contact;
-        result?;
-
-        if let Some(poses) = &tick.poses {
-            let mut tf = std::mem::take(&mut self.tf_msg);
-            self.tf_layout.update(&mut tf, t, poses);
-            let result = self.write_msg(TF, t, &tf);
-            self.tf_msg = tf;
-            result?;
+    fn encode_err(&self, e: EncodeError<RecordError>) -> RecordError {
+        match e {
+            EncodeError::Encode(reason) => write_err(&self.path, "encoding a message", reason),
+            EncodeError::Output(e) => e,
         }
-        Ok(())
-    }
-
-    /// Writes a `/scene` update (entities, and deletions of the ids that disappeared).
-    pub fn write_scene(
-        &mut self,
-        time_ns: u64,
-        entities: Vec<SceneEntity>,
-    ) -> Result<(), RecordError> {
-        let update = schema::scene_update(time_ns, &entities, &self.scene);
-        self.scene = entities;
-        self.write_msg(SCENE, time_ns, &update)
     }
 
     /// Finalizes the file (last chunk, summary with statistics, chunk and metadata indexes,

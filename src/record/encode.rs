@@ -1,0 +1,248 @@
+//! A tick as the recording's topic messages: the one encoding of `/joints`, `/pa`, `/truth`,
+//! `/command`, `/task`, `/contact`, `/tf` and `/scene`, shared by the MCAP writer
+//! ([`super::writer`]) and the live server ([`crate::live`]). The messages live in the encoder
+//! and are refilled: no allocation per tick once their buffers have grown to the arm's width.
+
+use foxglove::Encode;
+use foxglove::messages::{FrameTransforms, SceneUpdate};
+
+use super::schema::{
+    self, Command, Contact, Joints, Pa, SchemaDef, Task, TfLayout, custom_schema, foxglove_schema,
+};
+use super::tick::{PaSample, SceneEntity, Tick};
+use super::topics;
+
+// Channel slots, in the order the channels are registered.
+pub const JOINTS: usize = 0;
+pub const PA: usize = 1;
+pub const COMMAND: usize = 2;
+pub const TASK: usize = 3;
+pub const CONTACT: usize = 4;
+pub const TF: usize = 5;
+pub const ROBOT_DESCRIPTION: usize = 6;
+pub const SCENE: usize = 7;
+pub const TRUTH: usize = 8;
+pub const N_CHANNELS: usize = 9;
+
+/// Every channel: its slot, topic and schema.
+pub fn channels() -> [(usize, &'static str, SchemaDef); N_CHANNELS] {
+    [            (JOINTS, topics::JOINTS, custom_schema::<Joints>()),
+            (PA, topics::PA, custom_schema::<Pa>()),
+            (COMMAND, topics::COMMAND, custom_schema::<Command>()),
+            (TASK, topics::TASK, custom_schema::<Task>()),
+            (CONTACT, topics::CONTACT, custom_schema::<Contact>()),
+            (TF, topics::TF, foxglove_schema::<FrameTransforms>()),
+            (
+                ROBOT_DESCRIPTION,
+                topics::ROBOT_DESCRIPTION,
+                schema::robot_description_schema(),
+            ),
+            (SCENE, topics::SCENE, foxglove_schema::<SceneUpdate>()),
+            (TRUTH, topics::TRUTH, custom_schema::<Pa>()),
+        
+    ]
+}
+
+/// What the encoder needs to know of the run.
+#[derive(Debug, Clone)]
+pub struct EncoderConfig<'a> {
+    pub joint_names: &'a [String],
+    pub controlled_joints: &'a [String],
+    pub contact_links: &'a [String],
+    pub urdf_text: &'a str,
+    pub link_names: &'a [String],
+    pub base_frame: &'a str,
+}
+
+/// Encodes ticks into topic messages, handing each message's bytes to an output.
+pub struct TickEncoder {
+    buf: Vec<u8>,
+    joints_msg: Joints,
+    pa_msg: Pa,
+    truth_msg: Pa,
+    command_msg: Command,
+    contact_msg: Contact,
+    /// Names of the links a contact is on.
+    contact_links: Vec<String>,
+    tf_layout: TfLayout,
+    tf_msg: FrameTransforms,
+    scene: Vec<SceneEntity>,
+}
+
+/// An encoder's failure: the message could not be encoded, or the output refused it.
+pub enum EncodeError<E> {
+    Encode(String),
+    Output(E),
+}
+
+/// Replaces the contents of `dst` with `src`, keeping its allocation.
+fn refill(dst: &mut Vec<f64>, src: &[f64]) {
+    dst.clear();
+    dst.extend_from_slice(src);
+}
+
+/// Refills a `patwin.Pa` message (`/pa` or `/truth`) from a tick's sample.
+fn refill_pa(msg: &mut Pa, p: &PaSample) {
+    refill(&mut msg.position, &p.position);
+    refill(&mut msg.position_periodic, &p.position_periodic);
+    refill(&mut msg.position_aperiodic, &p.position_aperiodic);
+    refill(&mut msg.velocity, &p.velocity);
+    refill(&mut msg.velocity_periodic, &p.velocity_periodic);
+    refill(&mut msg.velocity_aperiodic, &p.velocity_aperiodic);
+    refill(&mut msg.force, &p.force);
+    refill(&mut msg.force_periodic, &p.force_periodic);
+    refill(&mut msg.force_aperiodic, &p.force_aperiodic);
+}
+
+impl TickEncoder {
+    pub fn new(cfg: &EncoderConfig) -> TickEncoder {
+        let tf_layout = TfLayout::new(cfg.urdf_text, cfg.link_names, cfg.base_frame);
+        let tf_msg = tf_layout.template();
+        TickEncoder {
+            buf: Vec::with_capacity(4096),
+            joints_msg: Joints {
+                name: cfg.joint_names.to_vec(),
+                ..Joints::default()
+            },
+            pa_msg: Pa {
+                joint: cfg.controlled_joints.to_vec(),
+                ..Pa::default()
+            },
+            truth_msg: Pa {
+                joint: cfg.controlled_joints.to_vec(),
+                ..Pa::default()
+            },
+            command_msg: Command::default(),
+            contact_msg: Contact::default(),
+            contact_links: cfg.contact_links.to_vec(),
+            tf_layout,
+            tf_msg,
+            scene: Vec::new(),
+        }
+    }
+
+    /// `/robot_description`'s message: the URDF as a ROS 1 `std_msgs/String`.
+    pub fn robot_description(urdf_text: &str) -> Vec<u8> {
+        let mut urdf = Vec::with_capacity(urdf_text.len() + 4);
+        schema::encode_ros1_string(urdf_text, &mut urdf);
+        urdf
+    }
+
+    fn write_msg<T: Encode, E>(
+        &mut self,
+        slot: usize,
+        time_ns: u64,
+        msg: &T,
+        out: &mut impl FnMut(usize, u64, &[u8]) -> Result<(), E>,
+    ) -> Result<(), EncodeError<E>> {
+        let mut buf = std::mem::take(&mut self.buf);
+        buf.clear();
+        let result = match msg.encode(&mut buf) {
+            Ok(()) => out(slot, time_ns, &buf).map_err(EncodeError::Output),
+            Err(e) => Err(EncodeError::Encode(e.to_string())),
+        };
+        self.buf = buf;
+        result
+    }
+
+    /// Writes the every-tick topics and, when the tick carries poses, `/tf`.
+    pub fn write_tick<E>(
+        &mut self,
+        tick: &Tick,
+        out: &mut impl FnMut(usize, u64, &[u8]) -> Result<(), E>,
+    ) -> Result<(), EncodeError<E>> {
+        let t = tick.time_ns;
+        // The messages live in the sink and are refilled: no allocation per tick once their
+        // buffers have grown to the arm's width.
+        let mut joints = std::mem::take(&mut self.joints_msg);
+        let j = &tick.joints;
+        refill(&mut joints.position, &j.position);
+        refill(&mut joints.velocity, &j.velocity);
+        refill(&mut joints.velocity_measured, &j.velocity_measured);
+        refill(&mut joints.torque, &j.torque);
+        refill(&mut joints.current, &j.current);
+        let result = self.write_msg(JOINTS, t, &joints, out);
+        self.joints_msg = joints;
+        result?;
+
+        let mut pa = std::mem::take(&mut self.pa_msg);
+        refill_pa(&mut pa, &tick.pa);
+        let result = self.write_msg(PA, t, &pa, out);
+        self.pa_msg = pa;
+        result?;
+
+        let mut truth = std::mem::take(&mut self.truth_msg);
+        refill_pa(&mut truth, &tick.truth);
+        let result = self.write_msg(TRUTH, t, &truth, out);
+        self.truth_msg = truth;
+        result?;
+
+        let mut command = std::mem::take(&mut self.command_msg);
+        let c = &tick.command;
+        command.mode = c.mode;
+        refill(&mut command.position_periodic, &c.position_periodic);
+        refill(&mut command.position_aperiodic, &c.position_aperiodic);
+        refill(&mut command.velocity_periodic, &c.velocity_periodic);
+        refill(&mut command.velocity_aperiodic, &c.velocity_aperiodic);
+        refill(&mut command.force_periodic, &c.force_periodic);
+        refill(&mut command.force_aperiodic, &c.force_aperiodic);
+        command.rho = c.rho;
+        let result = self.write_msg(COMMAND, t, &command, out);
+        self.command_msg = command;
+        result?;
+
+        let msg = Task {
+            tool_position: tick.task.tool_position,
+            tool_position_command: tick.task.tool_position_command,
+        };
+        self.write_msg(TASK, t, &msg, out)?;
+
+        let mut contact = std::mem::take(&mut self.contact_msg);
+        let c = &tick.contact;
+        contact.wall_force = c.wall_force;
+        contact.operator_force = c.operator_force;
+        contact.protective_stop = c.protective_stop;
+        let names = &self.contact_links;
+        let place = |at: Option<([f64; 3], u16)>, point: &mut [f64; 3], link: &mut String| {
+            link.clear();
+            match at {
+                Some((p, l)) => {
+                    *point = p;
+                    link.push_str(names.get(l as usize).map_or("", String::as_str));
+                }
+                None => *point = [f64::NAN; 3],
+            }
+        };
+        place(c.wall_at, &mut contact.wall_point, &mut contact.wall_link);
+        place(
+            c.operator_at,
+            &mut contact.operator_point,
+            &mut contact.operator_link,
+        );
+        let result = self.write_msg(CONTACT, t, &contact, out);
+        self.contact_msg = contact;
+        result?;
+
+        if let Some(poses) = &tick.poses {
+            let mut tf = std::mem::take(&mut self.tf_msg);
+            self.tf_layout.update(&mut tf, t, poses);
+            let result = self.write_msg(TF, t, &tf, out);
+            self.tf_msg = tf;
+            result?;
+        }
+        Ok(())
+    }
+
+    /// Writes a `/scene` update (entities, and deletions of the ids that disappeared).
+    pub fn write_scene<E>(
+        &mut self,
+        time_ns: u64,
+        entities: Vec<SceneEntity>,
+        out: &mut impl FnMut(usize, u64, &[u8]) -> Result<(), E>,
+    ) -> Result<(), EncodeError<E>> {
+        let update = schema::scene_update(time_ns, &entities, &self.scene);
+        self.scene = entities;
+        self.write_msg(SCENE, time_ns, &update, out)
+    }
+
+}

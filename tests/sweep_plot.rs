@@ -478,6 +478,7 @@ fn a_real_tiny_sweep_plots_through_the_command_line() {
             record: Default::default(),
             interrupt: None,
             progress: None,
+            limit: None,
         },
     )
     .unwrap();

@@ -10,6 +10,7 @@ pub mod cli;
 pub mod contact;
 pub mod control;
 pub mod figures;
+pub mod live;
 pub mod output;
 pub mod plot;
 pub mod record;

@@ -37,6 +37,42 @@ pub struct RunArgs {
     /// No progress bar and no table.
     #[arg(long)]
     pub quiet: bool,
+    /// Serve the run live over the Foxglove WebSocket protocol while it runs (in Foxglove:
+    /// Open connection, Foxglove WebSocket, ws://localhost:8765). The recording is still
+    /// written in full.
+    #[arg(long)]
+    pub live: bool,
+    /// Address the live server listens on.
+    #[arg(long, default_value = "127.0.0.1", requires = "live")]
+    pub host: String,
+    /// Port of the live server (0: any free port, printed).
+    #[arg(long, default_value_t = 8765, requires = "live")]
+    pub port: u16,
+    /// Simulated seconds per wall-clock second on the live view (1 = real time, 0.25 = slow
+    /// motion, 0 = as fast as it runs).
+    #[arg(
+        long,
+        default_value_t = 1.0,
+        requires = "live",
+        allow_negative_numbers = true
+    )]
+    pub pace: f64,
+    /// Rate of the per-tick topics on the live view (Hz; /tf and /scene go at 60 Hz).
+    #[arg(
+        long,
+        default_value_t = 1000.0,
+        requires = "live",
+        allow_negative_numbers = true
+    )]
+    pub live_rate: f64,
+    /// Seconds the live server stays up after the run ends (default: until Ctrl-C).
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        requires = "live",
+        allow_negative_numbers = true
+    )]
+    pub live_linger: Option<f64>,
 }
 
 /// The process-wide interrupt flag, set by SIGINT/SIGTERM.
@@ -95,7 +131,45 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
     if let Some(summary) = &args.summary {
         check_output_dir("--summary", summary)?;
     }
+    if args.live {
+        if !(args.pace >= 0.0 && args.pace.is_finite()) {
+            anyhow::bail!(
+                "--pace {}: a pace is a number >= 0 (1 = real time, 0 = free)",
+                args.pace
+            );
+        }
+        if !(args.live_rate > 0.0 && args.live_rate.is_finite()) {
+            anyhow::bail!(
+                "--live-rate {}: a rate is a positive number of Hz",
+                args.live_rate
+            );
+        }
+        if let Some(l) = args.live_linger
+            && !(l >= 0.0 && l.is_finite())
+        {
+            anyhow::bail!("--live-linger {l}: seconds >= 0");
+        }
+    }
     let setup = Setup::from_file_as(&args.scenario, args.duration, args.realism)?;
+    // The live server binds before the run: a port in use is an error now, not later.
+    let live = if args.live {
+        let info = std::collections::HashMap::from([
+            (
+                "scenario".to_string(),
+                serde_json::to_string(&setup.scenario).unwrap_or_default(),
+            ),
+            ("patwin".to_string(), env!("CARGO_PKG_VERSION").to_string()),
+        ]);
+        let server = crate::live::LiveServer::start(&args.host, args.port, info)?;
+        eprintln!(
+            "live: serving on {} (Foxglove: Open connection, Foxglove WebSocket, {})",
+            server.url(),
+            server.url()
+        );
+        Some(server)
+    } else {
+        None
+    };
     if !args.quiet {
         for w in setup.scenario.warnings() {
             eprintln!("warning: {}: {w}", args.scenario.display());
@@ -135,22 +209,62 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
             bar.set_message(format!("{t:.1}/{duration:.1} s, {rtf:.1}x real time"));
         }
     };
-    let summary = sim::run(
-        setup,
-        RunOptions {
-            interrupt: Some(interrupt_flag()),
-            progress: Some(&mut progress),
-            ..if args.no_record {
-                RunOptions::default()
-            } else {
-                RunOptions::recording(out)
-            }
-        },
-    );
+    let mut opts = RunOptions {
+        interrupt: Some(interrupt_flag()),
+        progress: Some(&mut progress),
+        ..RunOptions::default()
+    };
+    if let Some(server) = &live {
+        let ts = setup.scenario.ts_s;
+        opts = opts.with_sink(server.sink(
+            &crate::live::LiveOptions {
+                host: args.host.clone(),
+                port: server.port(),
+                pace: args.pace,
+                rate_hz: args.live_rate,
+                ..crate::live::LiveOptions::default()
+            },
+            ts,
+        ));
+    }
+    if !args.no_record {
+        opts = opts.with_sink(crate::sim::FileSink::new(out));
+    }
+    let summary = sim::run(setup, opts);
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
-    report(&args, &summary)
+    let code = report(&args, &summary)?;
+    if let Some(server) = live {
+        linger(&server, args.live_linger, &summary);
+        server.stop();
+    }
+    Ok(code)
+}
+
+/// Keeps the live server up after the run (not after an interrupt): `seconds`, or until
+/// Ctrl-C.
+fn linger(server: &crate::live::LiveServer, seconds: Option<f64>, summary: &Summary) {
+    if summary.ending == Ending::Interrupted || seconds == Some(0.0) {
+        return;
+    }
+    let flag = interrupt_flag();
+    match seconds {
+        Some(s) => eprintln!(
+            "live: the run has ended; {} stays up {s} s (Ctrl-C to stop)",
+            server.url()
+        ),
+        None => eprintln!(
+            "live: the run has ended; {} shows its last state until Ctrl-C",
+            server.url()
+        ),
+    }
+    let started = std::time::Instant::now();
+    while !flag.load(Ordering::SeqCst)
+        && seconds.is_none_or(|s| started.elapsed().as_secs_f64() < s)
+    {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
 }
 
 fn report(args: &RunArgs, summary: &Summary) -> anyhow::Result<i32> {

@@ -26,20 +26,20 @@ pub const N_CHANNELS: usize = 9;
 
 /// Every channel: its slot, topic and schema.
 pub fn channels() -> [(usize, &'static str, SchemaDef); N_CHANNELS] {
-    [            (JOINTS, topics::JOINTS, custom_schema::<Joints>()),
-            (PA, topics::PA, custom_schema::<Pa>()),
-            (COMMAND, topics::COMMAND, custom_schema::<Command>()),
-            (TASK, topics::TASK, custom_schema::<Task>()),
-            (CONTACT, topics::CONTACT, custom_schema::<Contact>()),
-            (TF, topics::TF, foxglove_schema::<FrameTransforms>()),
-            (
-                ROBOT_DESCRIPTION,
-                topics::ROBOT_DESCRIPTION,
-                schema::robot_description_schema(),
-            ),
-            (SCENE, topics::SCENE, foxglove_schema::<SceneUpdate>()),
-            (TRUTH, topics::TRUTH, custom_schema::<Pa>()),
-        
+    [
+        (JOINTS, topics::JOINTS, custom_schema::<Joints>()),
+        (PA, topics::PA, custom_schema::<Pa>()),
+        (COMMAND, topics::COMMAND, custom_schema::<Command>()),
+        (TASK, topics::TASK, custom_schema::<Task>()),
+        (CONTACT, topics::CONTACT, custom_schema::<Contact>()),
+        (TF, topics::TF, foxglove_schema::<FrameTransforms>()),
+        (
+            ROBOT_DESCRIPTION,
+            topics::ROBOT_DESCRIPTION,
+            schema::robot_description_schema(),
+        ),
+        (SCENE, topics::SCENE, foxglove_schema::<SceneUpdate>()),
+        (TRUTH, topics::TRUTH, custom_schema::<Pa>()),
     ]
 }
 
@@ -244,5 +244,4 @@ impl TickEncoder {
         self.scene = entities;
         self.write_msg(SCENE, time_ns, &update, out)
     }
-
 }

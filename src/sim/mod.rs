@@ -144,9 +144,11 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
         }
     }
     let mut recording = None;
+    let mut live = None;
     for sink in &mut opts.sinks {
         match sink.close() {
             Ok(SinkReport::Recording(r)) => recording = recording.or(Some(r)),
+            Ok(SinkReport::Live(l)) => live = live.or(Some(l)),
             Ok(SinkReport::Nothing) => {}
             Err(e) => {
                 if !matches!(ending, Ending::Failed(_)) {
@@ -156,7 +158,7 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
         }
     }
     let wall_seconds = started.elapsed().as_secs_f64();
-    finish(
+    let mut summary = finish(
         setup,
         st,
         ending,
@@ -164,18 +166,28 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
         wall_seconds,
         recording,
         opts.measure.then(|| median_costs(&mut costs)),
-    )
+    );
+    summary.live = live;
+    summary
 }
 
-/// Hands a tick to every sink: a copy to each but the last, which takes it.
+/// Hands a tick to every sink that wants it: a copy to each but the last, which takes it.
 fn emit_to(
     sinks: &mut [Box<dyn TickSink + '_>],
     tick: crate::record::tick::Tick,
 ) -> Result<(), String> {
-    let Some((last, rest)) = sinks.split_last_mut() else {
+    let has_poses = tick.poses.is_some();
+    let mut wanting: smallvec::SmallVec<[&mut Box<dyn TickSink + '_>; 4]> = sinks
+        .iter_mut()
+        .filter_map(|s| {
+            let wants = s.wants(tick.time_ns, has_poses);
+            wants.then_some(s)
+        })
+        .collect();
+    let Some(last) = wanting.pop() else {
         return Ok(());
     };
-    for s in rest {
+    for s in wanting {
         s.push(tick.clone())?;
     }
     last.push(tick)
@@ -286,6 +298,7 @@ fn finish(
         warnings,
         recording,
         tick_us,
+        live: None,
     }
 }
 

@@ -39,6 +39,8 @@ pub enum SinkReport {
     Nothing,
     /// A finished recording.
     Recording(RecordingSummary),
+    /// What the live view sent and dropped.
+    Live(crate::live::LiveSummary),
 }
 
 /// A consumer of the ticks of a run. A sink's error ends the run as failed (its message names
@@ -46,7 +48,12 @@ pub enum SinkReport {
 pub trait TickSink {
     /// Called once before the first tick.
     fn open(&mut self, run: &RunInfo) -> Result<(), String>;
-    /// Called once per tick, in order.
+    /// Called once per tick before [`TickSink::push`], with the tick's time and whether it
+    /// carries poses: false skips the push (and the copy of the tick it would need).
+    fn wants(&mut self, _time_ns: u64, _has_poses: bool) -> bool {
+        true
+    }
+    /// Called with every tick the sink wants, in order.
     fn push(&mut self, tick: Tick) -> Result<(), String>;
     /// Called once when the run ends, also after an error or an interrupt.
     fn close(&mut self) -> Result<SinkReport, String>;

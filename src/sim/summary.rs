@@ -88,6 +88,9 @@ pub struct Summary {
     /// What a user must know: saturated joints, missing objectives.
     pub warnings: Vec<String>,
     pub recording: Option<RecordingSummary>,
+    /// What the live view sent and dropped (`run --live`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub live: Option<crate::live::LiveSummary>,
     /// Per-tick costs, when measured (bench).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tick_us: Option<TickCost>,
@@ -183,6 +186,22 @@ impl Summary {
                     r.bytes as f64 / (1024.0 * 1024.0),
                     r.messages,
                     r.waits
+                ),
+            );
+        }
+        if let Some(l) = &self.live {
+            line(
+                "live",
+                &format!(
+                    "{}: {} ticks sent, {} dropped{}",
+                    l.url,
+                    l.sent,
+                    l.dropped,
+                    if l.dropped > 0 {
+                        " (the live view fell behind; the recording has every tick)"
+                    } else {
+                        ""
+                    }
                 ),
             );
         }

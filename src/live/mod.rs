@@ -26,6 +26,9 @@ use crate::record::encode::{self, EncoderConfig, ROBOT_DESCRIPTION, SCENE, TF, T
 use crate::record::tick::Tick;
 use crate::sim::{RunInfo, SinkReport, TickSink};
 
+/// Ticks per batch to the live thread: 16 ms at the default 1 kHz, finer than a screen frame.
+const BATCH: usize = 16;
+
 /// How the live view is served.
 #[derive(Debug, Clone)]
 pub struct LiveOptions {
@@ -39,7 +42,7 @@ pub struct LiveOptions {
     pub rate_hz: f64,
     /// Rate of `/tf` (Hz).
     pub tf_rate_hz: f64,
-    /// Ticks the queue to the live thread holds before the sink drops.
+    /// Ticks the queue to the live thread holds before the sink drops (in batches).
     pub queue: usize,
 }
 
@@ -192,6 +195,7 @@ impl LiveServer {
             pace: opts.pace,
             queue: opts.queue.max(1),
             tx: None,
+            pending: Vec::with_capacity(BATCH),
             thread: None,
             ticks: 0,
             next_tf_ns: 0,
@@ -222,7 +226,10 @@ pub struct LiveSink {
     queue: usize,
     /// Ticks for the live thread, each with whether its per-tick topics are due (else only
     /// its `/tf`).
-    tx: Option<Sender<(Tick, bool)>>,
+    tx: Option<Sender<Vec<(Tick, bool)>>>,
+    /// Ticks not yet sent: they go in batches of [`BATCH`] (one wake-up of the live thread per
+    /// batch, not per tick).
+    pending: Vec<(Tick, bool)>,
     thread: Option<JoinHandle<()>>,
     ticks: u64,
     next_tf_ns: u64,
@@ -246,6 +253,23 @@ impl LiveSink {
         // Sleep in steps of at least 2 ms: fewer wake-ups, the same pace on average.
         if due > now + Duration::from_millis(2) {
             std::thread::sleep(due - now);
+        }
+    }
+}
+
+impl LiveSink {
+    /// Hands the pending ticks to the live thread, or drops them (counted) if it is behind.
+    fn flush(&mut self) {
+        if self.pending.is_empty() {
+            return;
+        }
+        let batch = std::mem::replace(&mut self.pending, Vec::with_capacity(BATCH));
+        let n = batch.len() as u64;
+        match self.tx.as_ref().map(|tx| tx.try_send(batch)) {
+            Some(Ok(())) => self.sent += n,
+            Some(Err(TrySendError::Full(_) | TrySendError::Disconnected(_))) | None => {
+                self.dropped += n
+            }
         }
     }
 }
@@ -290,7 +314,7 @@ impl TickSink for LiveSink {
                 l.last.insert(crate::record::topics::SCENE.into(), s);
             }
         }
-        let (tx, rx) = crossbeam_channel::bounded(self.queue);
+        let (tx, rx) = crossbeam_channel::bounded(self.queue.div_ceil(BATCH).max(1));
         self.tx = Some(tx);
         let latched = self.latched.clone();
         self.thread = Some(
@@ -322,15 +346,15 @@ impl TickSink for LiveSink {
         } else {
             tick.poses = None;
         }
-        let Some(tx) = &self.tx else { return Ok(()) };
-        match tx.try_send((tick, self.rate_due)) {
-            Ok(()) => self.sent += 1,
-            Err(TrySendError::Full(_) | TrySendError::Disconnected(_)) => self.dropped += 1,
+        self.pending.push((tick, self.rate_due));
+        if self.pending.len() >= BATCH {
+            self.flush();
         }
         Ok(())
     }
 
     fn close(&mut self) -> Result<SinkReport, String> {
+        self.flush();
         self.tx = None;
         if let Some(t) = self.thread.take() {
             let _ = t.join();
@@ -346,7 +370,7 @@ impl TickSink for LiveSink {
 /// Encodes what arrives and logs it to the channels (the server drops for a client that does
 /// not keep up; this thread never waits for one).
 fn live_thread(
-    rx: Receiver<(Tick, bool)>,
+    rx: Receiver<Vec<(Tick, bool)>>,
     mut encoder: TickEncoder,
     channels: Vec<(usize, Arc<RawChannel>)>,
     latched: Arc<Mutex<Latched>>,
@@ -361,7 +385,7 @@ fn live_thread(
             }
         }
     }
-    for (tick, per_tick) in rx.iter() {
+    for (tick, per_tick) in rx.iter().flatten() {
         let _ = encoder.write_tick(&tick, &mut |slot, t, data| {
             if !per_tick && slot != TF {
                 return Ok(());

@@ -53,6 +53,11 @@ pub(super) fn scene(setup: &Setup) -> Vec<SceneEntity> {
     out
 }
 
+/// The log time of the tick just stepped (ns of simulated time).
+pub(super) fn tick_time_ns(setup: &Setup) -> u64 {
+    (setup.twin.steps() as f64 * setup.scenario.ts_s * 1e9).round() as u64
+}
+
 pub(super) fn make_tick(
     setup: &Setup,
     ticks: &[JointTick],
@@ -89,7 +94,7 @@ pub(super) fn make_tick(
             .unwrap_or_else(nalgebra::Isometry3::identity),
     });
     Tick {
-        time_ns: (setup.twin.steps() as f64 * setup.scenario.ts_s * 1e9).round() as u64,
+        time_ns: tick_time_ns(setup),
         joints: JointsSample {
             position: Values::from_slice(&st.position),
             velocity: Values::from_slice(&st.velocity),

@@ -105,16 +105,23 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
             let t2 = Instant::now();
             if !opts.sinks.is_empty() {
                 let with_poses = k % tf_every == 0 || matches!(ending, Ending::Diverged(_));
-                let tick = emit::make_tick(
-                    &setup,
-                    &st.ticks,
-                    st.truth.as_ref().map(|t| t.signals()).unwrap_or(&[]),
-                    setup.commands.last(),
-                    &st.forces,
-                    with_poses,
-                );
-                if let Err(e) = emit_to(&mut opts.sinks, tick) {
-                    ending = Ending::Failed(e);
+                // Built only when a sink wants it (the live view: about one tick in ten).
+                let time_ns = emit::tick_time_ns(&setup);
+                let wanting: smallvec::SmallVec<[usize; 4]> = (0..opts.sinks.len())
+                    .filter(|&i| opts.sinks[i].wants(time_ns, with_poses))
+                    .collect();
+                if !wanting.is_empty() {
+                    let tick = emit::make_tick(
+                        &setup,
+                        &st.ticks,
+                        st.truth.as_ref().map(|t| t.signals()).unwrap_or(&[]),
+                        setup.commands.last(),
+                        &st.forces,
+                        with_poses,
+                    );
+                    if let Err(e) = emit_to(&mut opts.sinks, &wanting, tick) {
+                        ending = Ending::Failed(e);
+                    }
                 }
             }
             if opts.measure {
@@ -171,26 +178,19 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
     summary
 }
 
-/// Hands a tick to every sink that wants it: a copy to each but the last, which takes it.
+/// Hands a tick to the sinks `wanting` it: a copy to each but the last, which takes it.
 fn emit_to(
     sinks: &mut [Box<dyn TickSink + '_>],
+    wanting: &[usize],
     tick: crate::record::tick::Tick,
 ) -> Result<(), String> {
-    let has_poses = tick.poses.is_some();
-    let mut wanting: smallvec::SmallVec<[&mut Box<dyn TickSink + '_>; 4]> = sinks
-        .iter_mut()
-        .filter_map(|s| {
-            let wants = s.wants(tick.time_ns, has_poses);
-            wants.then_some(s)
-        })
-        .collect();
-    let Some(last) = wanting.pop() else {
+    let Some((&last, rest)) = wanting.split_last() else {
         return Ok(());
     };
-    for s in wanting {
-        s.push(tick.clone())?;
+    for &i in rest {
+        sinks[i].push(tick.clone())?;
     }
-    last.push(tick)
+    sinks[last].push(tick)
 }
 
 fn run_info(setup: &Setup, st: &Stages) -> RunInfo {

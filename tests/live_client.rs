@@ -189,24 +189,26 @@ fn a_real_client_sees_the_recordings_values_at_the_rates_asked_for() {
     assert!(seen_s > 0.9 && seen_s < 2.2, "saw {seen_s:.2} s in 2 s");
 }
 
+/// `patwin run pvaf --live --no-record` with `args`: the exit code and stderr.
+fn run_live(args: &[&str]) -> (Option<i32>, String) {
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/pvaf.json");
+    let out = Command::new(env!("CARGO_BIN_EXE_patwin"))
+        .args(["run", scenario.to_str().unwrap(), "--live", "--no-record"])
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
 #[test]
 fn a_port_in_use_is_an_error_before_the_run() {
     let busy = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
     let port = busy.local_addr().unwrap().port();
-    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/pvaf.json");
-    let out = Command::new(env!("CARGO_BIN_EXE_patwin"))
-        .args([
-            "run",
-            scenario.to_str().unwrap(),
-            "--live",
-            "--no-record",
-            "--port",
-        ])
-        .arg(port.to_string())
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{err}");
+    let (code, err) = run_live(&["--port", &port.to_string()]);
+    assert_eq!(code, Some(1), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(
         err.contains(&format!("--port {port}: 127.0.0.1:{port} is in use")),
@@ -214,26 +216,14 @@ fn a_port_in_use_is_an_error_before_the_run() {
     );
     for (args, says) in [
         (
-            vec!["--host", "10.255.255.1"],
+            ["--host", "10.255.255.1"],
             "--host 10.255.255.1: cannot listen",
         ),
-        (vec!["--pace", "-1"], "--pace -1"),
-        (vec!["--live-rate", "0"], "--live-rate 0"),
+        (["--pace", "-1"], "--pace -1"),
+        (["--live-rate", "0"], "--live-rate 0"),
     ] {
-        let out = Command::new(env!("CARGO_BIN_EXE_patwin"))
-            .args([
-                "run",
-                scenario.to_str().unwrap(),
-                "--live",
-                "--no-record",
-                "--port",
-                "0",
-            ])
-            .args(&args)
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        let (code, err) = run_live(&["--port", "0", args[0], args[1]]);
+        assert_eq!(code, Some(1), "{args:?}: {err}");
         assert!(err.contains(says), "{args:?}: {err}");
     }
     drop(busy);

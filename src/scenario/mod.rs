@@ -48,8 +48,17 @@ pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
 
 /// Parses scenario text; `path` names the file in errors.
 pub fn parse(path: &Path, text: &str) -> Result<Scenario, ScenarioError> {
+    parse_json(path, text)
+}
+
+/// Parses a JSON file's text into `T`; the error names `path` and the field (`json` for a
+/// syntax error, with its line and column).
+pub fn parse_json<T: serde::de::DeserializeOwned>(
+    path: &Path,
+    text: &str,
+) -> Result<T, ScenarioError> {
     let mut de = serde_json::Deserializer::from_str(text);
-    let scenario: Scenario = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+    let value: T = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let field = e.path().to_string();
         let inner = e.into_inner();
         // A syntax error is about the text, not the field the parser was in.
@@ -64,5 +73,5 @@ pub fn parse(path: &Path, text: &str) -> Result<Scenario, ScenarioError> {
     })?;
     de.end()
         .map_err(|e| ScenarioError::new(path, "json", e.to_string()))?;
-    Ok(scenario)
+    Ok(value)
 }

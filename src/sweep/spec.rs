@@ -245,19 +245,8 @@ impl Sweep {
     pub fn load(file: &Path) -> Result<Sweep, SweepError> {
         let text = std::fs::read_to_string(file)
             .map_err(|e| SweepError::new(file, "file", format!("cannot read: {e}")))?;
-        let mut de = serde_json::Deserializer::from_str(&text);
-        let spec: SweepSpec = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-            let field = e.path().to_string();
-            let inner = e.into_inner();
-            let field = if inner.is_syntax() || inner.is_eof() {
-                "json".to_string()
-            } else if field == "." || field.is_empty() {
-                "(top level)".to_string()
-            } else {
-                field
-            };
-            SweepError::new(file, field, inner.to_string())
-        })?;
+        let spec: SweepSpec = crate::scenario::parse_json(file, &text)
+            .map_err(|e| SweepError::new(file, e.field, e.reason))?;
         Self::from_spec(file, spec)
     }
 

@@ -26,7 +26,8 @@ fn write_sweep(dir: &Path, extra_kf: Option<f64>) -> PathBuf {
         "axes": [
             {"path": "control.gains.kf[0]", "values": kf},
             {"path": "realism.model_error.torque_constant", "values": [0.0, 0.05]},
-        ]
+        ],
+        "plot": {"metrics": ["joint_1_s whole force"]}
     });
     let p = dir.join("short.json");
     std::fs::write(&p, serde_json::to_string_pretty(&doc).unwrap()).unwrap();

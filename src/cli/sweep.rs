@@ -200,6 +200,21 @@ fn run_sweep(args: SweepRunArgs) -> anyhow::Result<i32> {
             );
         }
     }
+    // A whole sweep that finished draws its figure, when the sweep file says what to draw.
+    if shard.is_none() && !report.interrupted && sweep.spec.plot.is_some() {
+        let options = crate::plot::sweep::SweepPlotOptions {
+            metrics: Vec::new(),
+            x: None,
+            y: None,
+            out: None,
+            force_limit_n: None,
+        };
+        match crate::plot::sweep::plot_sweep(&report.dir, &options) {
+            Ok(fig) if !args.quiet => println!("  figure: {}", fig.file.display()),
+            Ok(_) => {}
+            Err(e) => eprintln!("warning: the figure was not drawn: {e:#}"),
+        }
+    }
     if report.interrupted {
         eprintln!(
             "interrupted: {} of {} cases have rows; run the same command again to resume",

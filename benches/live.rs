@@ -42,7 +42,6 @@ fn live(stalled_client: bool) -> (f64, f64, Option<u64>) {
     let ts = 1e-4;
     let sink = server.sink(
         &LiveOptions {
-            port,
             pace: 0.0,
             ..LiveOptions::default()
         },

@@ -218,8 +218,6 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
         let ts = setup.scenario.ts_s;
         opts = opts.with_sink(server.sink(
             &crate::live::LiveOptions {
-                host: args.host.clone(),
-                port: server.port(),
                 pace: args.pace,
                 rate_hz: args.live_rate,
                 ..crate::live::LiveOptions::default()

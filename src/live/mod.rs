@@ -29,13 +29,9 @@ use crate::sim::{RunInfo, SinkReport, TickSink};
 /// Ticks per batch to the live thread: 16 ms at the default 1 kHz, finer than a screen frame.
 const BATCH: usize = 16;
 
-/// How the live view is served.
+/// How the live sink feeds its server.
 #[derive(Debug, Clone)]
 pub struct LiveOptions {
-    /// Address to listen on (default 127.0.0.1).
-    pub host: String,
-    /// Port (0: any free port).
-    pub port: u16,
     /// Simulated seconds per wall-clock second (1: real time); 0 runs free.
     pub pace: f64,
     /// Rate of the per-tick topics (Hz).
@@ -49,8 +45,6 @@ pub struct LiveOptions {
 impl Default for LiveOptions {
     fn default() -> Self {
         Self {
-            host: "127.0.0.1".into(),
-            port: 8765,
             pace: 1.0,
             rate_hz: 1000.0,
             tf_rate_hz: 60.0,

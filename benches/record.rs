@@ -19,7 +19,7 @@ use std::time::{Duration, Instant};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use patwin::record::{
-    CommandSample, ContactSample, JointsSample, PaSample, Poses, Recorder, RecorderConfig,
+    CommandSample, ContactSample, JointsSample, PaSample, Poses, Recorder, RecorderConfig, RunInfo,
     SceneEntity, SceneShape, TaskSample, Tick, Values,
 };
 
@@ -36,27 +36,29 @@ fn out(name: &str) -> PathBuf {
 fn config(name: &str, controlled: usize, capacity: usize) -> RecorderConfig {
     RecorderConfig {
         path: out(name),
-        urdf_text: "<robot name=\"bench\"/>".into(),
-        scenario_json: "{}".into(),
-        joint_names: (1..=N_JOINTS).map(|j| format!("joint_{j}")).collect(),
-        controlled_joints: (1..=controlled).map(|j| format!("joint_{j}")).collect(),
-        link_names: std::iter::once("base_link".to_string())
-            .chain((1..N_LINKS).map(|k| format!("link_{k}")))
-            .collect(),
-        base_frame: "base_link".into(),
-        scene: vec![SceneEntity {
-            id: "wall".into(),
-            frame_id: "wall".into(),
-            pose: Isometry3::identity(),
-            shape: SceneShape::Cube {
-                size: [0.02, 0.5, 0.5],
-            },
-            rgba: [0.5, 0.5, 0.5, 1.0],
-        }],
-        contact_links: std::iter::once("base_link".to_string())
-            .chain((1..N_LINKS).map(|k| format!("link_{k}")))
-            .chain(["flange".to_string(), "tool0".to_string()])
-            .collect(),
+        run: RunInfo {
+            urdf_text: "<robot name=\"bench\"/>".into(),
+            scenario_json: "{}".into(),
+            joint_names: (1..=N_JOINTS).map(|j| format!("joint_{j}")).collect(),
+            controlled_joints: (1..=controlled).map(|j| format!("joint_{j}")).collect(),
+            link_names: std::iter::once("base_link".to_string())
+                .chain((1..N_LINKS).map(|k| format!("link_{k}")))
+                .collect(),
+            base_frame: "base_link".into(),
+            scene: vec![SceneEntity {
+                id: "wall".into(),
+                frame_id: "wall".into(),
+                pose: Isometry3::identity(),
+                shape: SceneShape::Cube {
+                    size: [0.02, 0.5, 0.5],
+                },
+                rgba: [0.5, 0.5, 0.5, 1.0],
+            }],
+            contact_links: std::iter::once("base_link".to_string())
+                .chain((1..N_LINKS).map(|k| format!("link_{k}")))
+                .chain(["flange".to_string(), "tool0".to_string()])
+                .collect(),
+        },
         channel_capacity: capacity,
     }
 }

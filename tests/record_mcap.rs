@@ -11,8 +11,8 @@ use foxglove::messages::{FrameTransforms, SceneUpdate};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use patwin::record::{
     CommandSample, ContactSample, JointsSample, PaSample, Poses, RecordError, Recorder,
-    RecorderConfig, SceneEntity, SceneShape, TaskSample, Tick, Values, read_recording, read_series,
-    summarize, topics,
+    RecorderConfig, RunInfo, SceneEntity, SceneShape, TaskSample, Tick, Values, read_recording,
+    read_series, summarize, topics,
 };
 
 const TS_NS: u64 = 100_000; // 10 kHz
@@ -79,14 +79,16 @@ fn scene(operator_x: f64) -> Vec<SceneEntity> {
 fn config(name: &str, capacity: usize) -> RecorderConfig {
     RecorderConfig {
         path: out_path(name),
-        urdf_text: urdf(),
-        scenario_json: r#"{"name":"synthetic","duration_s":2.0}"#.into(),
-        joint_names: JOINTS.map(String::from).to_vec(),
-        controlled_joints: CONTROLLED.map(String::from).to_vec(),
-        link_names: LINKS.map(String::from).to_vec(),
-        base_frame: "base_link".into(),
-        scene: scene(0.5),
-        contact_links: LINKS.map(String::from).to_vec(),
+        run: RunInfo {
+            urdf_text: urdf(),
+            scenario_json: r#"{"name":"synthetic","duration_s":2.0}"#.into(),
+            joint_names: JOINTS.map(String::from).to_vec(),
+            controlled_joints: CONTROLLED.map(String::from).to_vec(),
+            link_names: LINKS.map(String::from).to_vec(),
+            base_frame: "base_link".into(),
+            scene: scene(0.5),
+            contact_links: LINKS.map(String::from).to_vec(),
+        },
         channel_capacity: capacity,
     }
 }

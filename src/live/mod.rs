@@ -22,7 +22,7 @@ use crossbeam_channel::{Receiver, Sender, TrySendError};
 use foxglove::websocket::{ChannelView, Client, ServerListener};
 use foxglove::{Context, RawChannel, Schema, WebSocketServer, WebSocketServerHandle};
 
-use crate::record::encode::{self, EncoderConfig, ROBOT_DESCRIPTION, SCENE, TF, TickEncoder};
+use crate::record::encode::{self, ROBOT_DESCRIPTION, SCENE, TF, TickEncoder};
 use crate::record::tick::Tick;
 use crate::sim::{RunInfo, SinkReport, TickSink};
 
@@ -281,14 +281,7 @@ impl TickSink for LiveSink {
                 .map_err(|e| format!("live: cannot add channel {topic}: {e}"))?;
             channels.push((slot, ch));
         }
-        let mut encoder = TickEncoder::new(&EncoderConfig {
-            joint_names: &run.joint_names,
-            controlled_joints: &run.controlled_joints,
-            contact_links: &run.contact_links,
-            urdf_text: &run.urdf_text,
-            link_names: &run.link_names,
-            base_frame: &run.base_frame,
-        });
+        let mut encoder = TickEncoder::new(run);
         {
             let mut l = self.latched.lock().unwrap_or_else(|e| e.into_inner());
             for (slot, ch) in &channels {

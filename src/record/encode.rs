@@ -43,17 +43,6 @@ pub fn channels() -> [(usize, &'static str, SchemaDef); N_CHANNELS] {
     ]
 }
 
-/// What the encoder needs to know of the run.
-#[derive(Debug, Clone)]
-pub struct EncoderConfig<'a> {
-    pub joint_names: &'a [String],
-    pub controlled_joints: &'a [String],
-    pub contact_links: &'a [String],
-    pub urdf_text: &'a str,
-    pub link_names: &'a [String],
-    pub base_frame: &'a str,
-}
-
 /// Encodes ticks into topic messages, handing each message's bytes to an output.
 pub struct TickEncoder {
     buf: Vec<u8>,
@@ -95,26 +84,26 @@ fn refill_pa(msg: &mut Pa, p: &PaSample) {
 }
 
 impl TickEncoder {
-    pub fn new(cfg: &EncoderConfig) -> TickEncoder {
-        let tf_layout = TfLayout::new(cfg.urdf_text, cfg.link_names, cfg.base_frame);
+    pub fn new(cfg: &super::RunInfo) -> TickEncoder {
+        let tf_layout = TfLayout::new(&cfg.urdf_text, &cfg.link_names, &cfg.base_frame);
         let tf_msg = tf_layout.template();
         TickEncoder {
             buf: Vec::with_capacity(4096),
             joints_msg: Joints {
-                name: cfg.joint_names.to_vec(),
+                name: cfg.joint_names.clone(),
                 ..Joints::default()
             },
             pa_msg: Pa {
-                joint: cfg.controlled_joints.to_vec(),
+                joint: cfg.controlled_joints.clone(),
                 ..Pa::default()
             },
             truth_msg: Pa {
-                joint: cfg.controlled_joints.to_vec(),
+                joint: cfg.controlled_joints.clone(),
                 ..Pa::default()
             },
             command_msg: Command::default(),
             contact_msg: Contact::default(),
-            contact_links: cfg.contact_links.to_vec(),
+            contact_links: cfg.contact_links.clone(),
             tf_layout,
             tf_msg,
             scene: Vec::new(),

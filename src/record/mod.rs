@@ -101,28 +101,35 @@ impl RecordError {
     }
 }
 
+/// What describes a run before its first tick: what a recording (and the live view) needs
+/// besides the ticks.
+#[derive(Debug, Clone)]
+pub struct RunInfo {
+    /// The URDF text (`/robot_description`).
+    pub urdf_text: String,
+    /// The resolved scenario as JSON.
+    pub scenario_json: String,
+    /// Joint names in URDF joint order.
+    pub joint_names: Vec<String>,
+    /// Controlled joints (the width of `/pa` and `/command`).
+    pub controlled_joints: Vec<String>,
+    /// URDF link names, base first.
+    pub link_names: Vec<String>,
+    /// Frame of the robot's base.
+    pub base_frame: String,
+    /// The wall and the operator body at t = 0.
+    pub scene: Vec<SceneEntity>,
+    /// The names the ticks' contact links index.
+    pub contact_links: Vec<String>,
+}
+
 /// What a recording needs besides the ticks.
 #[derive(Debug, Clone)]
 pub struct RecorderConfig {
     /// Output file (parent directories are created; an existing file is replaced).
     pub path: PathBuf,
-    /// The URDF text, published on `/robot_description`.
-    pub urdf_text: String,
-    /// The resolved scenario as JSON, metadata record `scenario` (key `json`).
-    pub scenario_json: String,
-    /// Joint names in URDF joint order (`/joints` `name[]`).
-    pub joint_names: Vec<String>,
-    /// Controlled joints (`/pa` `joint[]`; the width of `/pa` and `/command` arrays).
-    pub controlled_joints: Vec<String>,
-    /// URDF link names, base first: the `/tf` child frames, one per entry of `Poses::links`.
-    pub link_names: Vec<String>,
-    /// Frame of the robot's base (`world -> base_frame` in `/tf`), normally `link_names[0]`.
-    pub base_frame: String,
-    /// `/scene` at t = 0 (wall, operator body).
-    pub scene: Vec<SceneEntity>,
-    /// The names `/contact`'s `wall_link` and `operator_link` take, indexed by the ticks'
-    /// [`ContactSample`] (the arm's URDF links, then its frames: `Environment::contact_names`).
-    pub contact_links: Vec<String>,
+    /// The run: URDF (`/robot_description`), scenario (metadata `scenario`), names, `/scene`.
+    pub run: RunInfo,
     /// Ticks the channel to the recorder thread holds before the loop has to wait.
     pub channel_capacity: usize,
 }
@@ -193,15 +200,15 @@ impl Recorder {
             thread: Some(thread),
             path: cfg.path,
             shape: Shape {
-                joints: cfg.joint_names.len(),
-                controlled: cfg.controlled_joints.len(),
-                links: cfg.link_names.len(),
-                contact_links: cfg.contact_links.len(),
+                joints: cfg.run.joint_names.len(),
+                controlled: cfg.run.controlled_joints.len(),
+                links: cfg.run.link_names.len(),
+                contact_links: cfg.run.contact_links.len(),
             },
             waits: 0,
             ticks: 0,
             last_time_ns: None,
-            scene: cfg.scene,
+            scene: cfg.run.scene,
             failed: None,
         })
     }

@@ -10,7 +10,7 @@ use crossbeam_channel::Receiver;
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Compression, McapError, WriteOptions};
 
-use super::encode::{self, EncodeError, EncoderConfig, N_CHANNELS, ROBOT_DESCRIPTION, TickEncoder};
+use super::encode::{self, EncodeError, N_CHANNELS, ROBOT_DESCRIPTION, TickEncoder};
 use super::tick::{SceneEntity, Tick};
 use super::{RecordError, RecorderConfig};
 
@@ -114,7 +114,7 @@ impl Sink {
             sequences: [0; N_CHANNELS],
             messages: 0,
         };
-        out.metadata("scenario", [("json", cfg.scenario_json.as_str())])?;
+        out.metadata("scenario", [("json", cfg.run.scenario_json.as_str())])?;
         out.metadata("patwin", [("version", env!("CARGO_PKG_VERSION"))])?;
         for (slot, topic, def) in encode::channels() {
             let schema_id = out
@@ -129,20 +129,13 @@ impl Sink {
         out.write_raw(
             ROBOT_DESCRIPTION,
             0,
-            &TickEncoder::robot_description(&cfg.urdf_text),
+            &TickEncoder::robot_description(&cfg.run.urdf_text),
         )?;
         let mut sink = Sink {
             out,
-            encoder: TickEncoder::new(&EncoderConfig {
-                joint_names: &cfg.joint_names,
-                controlled_joints: &cfg.controlled_joints,
-                contact_links: &cfg.contact_links,
-                urdf_text: &cfg.urdf_text,
-                link_names: &cfg.link_names,
-                base_frame: &cfg.base_frame,
-            }),
+            encoder: TickEncoder::new(&cfg.run),
         };
-        sink.write_scene(0, cfg.scene.clone())?;
+        sink.write_scene(0, cfg.run.scene.clone())?;
         Ok(sink)
     }
 

@@ -20,8 +20,9 @@ use std::time::Instant;
 use crate::scenario::Setup;
 use stages::Stages;
 
+pub use crate::record::RunInfo;
 pub use objectives::{Evaluator, EvaluatorSpec, Grade, Kind, Objective, Part, Signals, Verdict};
-pub use sink::{FileSink, ObserverSink, RunInfo, SinkReport, TickSink};
+pub use sink::{FileSink, ObserverSink, SinkReport, TickSink};
 pub use summary::{Ending, JointSaturation, SafetySummary, Summary, TickCost};
 pub use truth::{ErrorStats, EstimatorErrors, EstimatorGrader, TruthObserver};
 

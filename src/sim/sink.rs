@@ -6,30 +6,9 @@
 
 use std::path::PathBuf;
 
-use crate::record::tick::{SceneEntity, Tick};
-use crate::record::{Recorder, RecorderConfig};
+use crate::record::tick::Tick;
+use crate::record::{Recorder, RecorderConfig, RunInfo};
 use crate::sim::summary::RecordingSummary;
-
-/// What describes a run to a sink before its first tick.
-#[derive(Debug, Clone)]
-pub struct RunInfo {
-    /// The URDF text (`/robot_description`).
-    pub urdf_text: String,
-    /// The resolved scenario as JSON.
-    pub scenario_json: String,
-    /// Joint names in URDF joint order.
-    pub joint_names: Vec<String>,
-    /// Controlled joints (the width of `/pa` and `/command`).
-    pub controlled_joints: Vec<String>,
-    /// URDF link names, base first.
-    pub link_names: Vec<String>,
-    /// Frame of the robot's base.
-    pub base_frame: String,
-    /// The wall and the operator body at t = 0.
-    pub scene: Vec<SceneEntity>,
-    /// The names the ticks' contact links index.
-    pub contact_links: Vec<String>,
-}
 
 /// What a sink reports when the run ends (for the summary).
 #[derive(Debug, Clone, Default)]
@@ -87,14 +66,7 @@ impl TickSink for FileSink {
     fn open(&mut self, run: &RunInfo) -> Result<(), String> {
         let cfg = RecorderConfig {
             path: self.path.clone(),
-            urdf_text: run.urdf_text.clone(),
-            scenario_json: run.scenario_json.clone(),
-            joint_names: run.joint_names.clone(),
-            controlled_joints: run.controlled_joints.clone(),
-            link_names: run.link_names.clone(),
-            base_frame: run.base_frame.clone(),
-            scene: run.scene.clone(),
-            contact_links: run.contact_links.clone(),
+            run: run.clone(),
             channel_capacity: self.channel_capacity,
         };
         self.recorder = Some(Recorder::start(cfg).map_err(|e| e.to_string())?);

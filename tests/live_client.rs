@@ -8,6 +8,8 @@
 //! Needs Node.js; the client's packages are installed from tests/live/package-lock.json
 //! (`npm ci`) when tests/live/node_modules is missing.
 
+mod common;
+
 use std::collections::BTreeMap;
 use std::net::TcpStream;
 use std::path::{Path, PathBuf};
@@ -95,7 +97,7 @@ fn a_real_client_sees_the_recordings_values_at_the_rates_asked_for() {
     let mcap = dir.join("live.mcap");
     let port = free_port();
     let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/pvaf.json");
-    let mut run = Command::new(env!("CARGO_BIN_EXE_patwin"))
+    let run = Command::new(env!("CARGO_BIN_EXE_patwin"))
         .args(["run", scenario.to_str().unwrap(), "--live", "--port"])
         .arg(port.to_string())
         .args([
@@ -191,16 +193,10 @@ fn a_real_client_sees_the_recordings_values_at_the_rates_asked_for() {
 
 /// `patwin run pvaf --live --no-record` with `args`: the exit code and stderr.
 fn run_live(args: &[&str]) -> (Option<i32>, String) {
-    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/pvaf.json");
-    let out = Command::new(env!("CARGO_BIN_EXE_patwin"))
-        .args(["run", scenario.to_str().unwrap(), "--live", "--no-record"])
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    let scenario = common::scenario_path("pvaf").display().to_string();
+    let mut all = vec!["run", scenario.as_str(), "--live", "--no-record"];
+    all.extend_from_slice(args);
+    common::patwin(&all)
 }
 
 #[test]

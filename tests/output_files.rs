@@ -117,18 +117,6 @@ fn a_device_is_written_in_place_never_replaced() {
     );
 }
 
-/// Runs `patwin` with `args`; (exit code, stderr).
-fn patwin(args: &[&str]) -> (Option<i32>, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_patwin"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
 #[test]
 fn output_paths_and_durations_are_checked_before_the_run_and_name_their_flag() {
     let pvaf = scenario_path("pvaf").display().to_string();

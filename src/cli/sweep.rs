@@ -112,9 +112,7 @@ fn run_sweep(args: SweepRunArgs) -> anyhow::Result<i32> {
         }
         None => PathBuf::from("runs").join("sweeps").join(&sweep.spec.name),
     };
-    let mine = (0..sweep.len())
-        .filter(|i| shard.is_none_or(|s| i % s.count == s.index))
-        .count();
+    let mine = Shard::cases(shard, sweep.len()).count();
     let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
         let bar = indicatif::ProgressBar::new(mine as u64);
         bar.set_style(
@@ -202,14 +200,7 @@ fn run_sweep(args: SweepRunArgs) -> anyhow::Result<i32> {
     }
     // A whole sweep that finished draws its figure, when the sweep file says what to draw.
     if shard.is_none() && !report.interrupted && sweep.spec.plot.is_some() {
-        let options = crate::plot::sweep::SweepPlotOptions {
-            metrics: Vec::new(),
-            x: None,
-            y: None,
-            out: None,
-            force_limit_n: None,
-        };
-        match crate::plot::sweep::plot_sweep(&report.dir, &options) {
+        match crate::plot::sweep::plot_sweep(&report.dir, &Default::default()) {
             Ok(fig) if !args.quiet => println!("  figure: {}", fig.file.display()),
             Ok(_) => {}
             Err(e) => eprintln!("warning: the figure was not drawn: {e:#}"),

@@ -109,7 +109,7 @@ impl ServerListener for Listener {
 /// A bound Foxglove WebSocket server.
 pub struct LiveServer {
     ctx: Arc<Context>,
-    handle: Option<WebSocketServerHandle>,
+    handle: WebSocketServerHandle,
     latched: Arc<Mutex<Latched>>,
     host: String,
     port: u16,
@@ -156,7 +156,7 @@ impl LiveServer {
         let port = handle.port();
         Ok(Self {
             ctx,
-            handle: Some(handle),
+            handle,
             latched,
             host: host.into(),
             port,
@@ -175,7 +175,7 @@ impl LiveServer {
 
     /// Clients connected now.
     pub fn clients(&self) -> usize {
-        self.handle.as_ref().map_or(0, |h| h.client_count())
+        self.handle.client_count()
     }
 
     /// The sink that feeds this server.
@@ -202,10 +202,8 @@ impl LiveServer {
     }
 
     /// Stops the server (clients are disconnected).
-    pub fn stop(mut self) {
-        if let Some(h) = self.handle.take() {
-            h.stop().wait_blocking();
-        }
+    pub fn stop(self) {
+        self.handle.stop().wait_blocking();
     }
 }
 

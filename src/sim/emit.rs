@@ -7,7 +7,37 @@ use crate::record::tick::{
     TaskSample, Tick, Values,
 };
 use crate::scenario::Setup;
-use crate::sim::Signals;
+use crate::sim::stages::Stages;
+use crate::sim::{Signals, TickSink};
+
+/// Emit: the tick to every sink that wants it (a copy to each but the last, which takes it),
+/// built only when one does (the live view wants about one tick in ten, a sweep case none).
+pub(super) fn emit(
+    setup: &Setup,
+    st: &Stages,
+    sinks: &mut [Box<dyn TickSink + '_>],
+    with_poses: bool,
+) -> Result<(), String> {
+    let time_ns = tick_time_ns(setup);
+    let wanting: smallvec::SmallVec<[usize; 4]> = (0..sinks.len())
+        .filter(|&i| sinks[i].wants(time_ns, with_poses))
+        .collect();
+    let Some((&last, rest)) = wanting.split_last() else {
+        return Ok(());
+    };
+    let tick = make_tick(
+        setup,
+        &st.ticks,
+        st.truth.as_ref().map(|t| t.signals()).unwrap_or(&[]),
+        setup.commands.last(),
+        &st.forces,
+        with_poses,
+    );
+    for &i in rest {
+        sinks[i].push(tick.clone())?;
+    }
+    sinks[last].push(tick)
+}
 
 /// The wall and the operator for `/scene`.
 pub(super) fn scene(setup: &Setup) -> Vec<SceneEntity> {
@@ -54,11 +84,11 @@ pub(super) fn scene(setup: &Setup) -> Vec<SceneEntity> {
 }
 
 /// The log time of the tick just stepped (ns of simulated time).
-pub(super) fn tick_time_ns(setup: &Setup) -> u64 {
+fn tick_time_ns(setup: &Setup) -> u64 {
     (setup.twin.steps() as f64 * setup.scenario.ts_s * 1e9).round() as u64
 }
 
-pub(super) fn make_tick(
+fn make_tick(
     setup: &Setup,
     ticks: &[JointTick],
     truth: &[Signals],

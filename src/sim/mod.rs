@@ -1,5 +1,5 @@
 //! The tick loop, the one place that wires truth and beliefs:
-//! sense -> control -> actuate -> step -> contact -> record.
+//! sense -> control -> observe -> actuate -> step -> contact -> emit ([`stages`], [`emit`]).
 //!
 //! Time stamps: tick k senses at `t_k = k·ts`, computes the currents that act during
 //! `(t_k, t_k+1]`, steps the physics, and is recorded at `t_k+1` with the true state and the
@@ -106,23 +106,8 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
             let t2 = Instant::now();
             if !opts.sinks.is_empty() {
                 let with_poses = k % tf_every == 0 || matches!(ending, Ending::Diverged(_));
-                // Built only when a sink wants it (the live view: about one tick in ten).
-                let time_ns = emit::tick_time_ns(&setup);
-                let wanting: smallvec::SmallVec<[usize; 4]> = (0..opts.sinks.len())
-                    .filter(|&i| opts.sinks[i].wants(time_ns, with_poses))
-                    .collect();
-                if !wanting.is_empty() {
-                    let tick = emit::make_tick(
-                        &setup,
-                        &st.ticks,
-                        st.truth.as_ref().map(|t| t.signals()).unwrap_or(&[]),
-                        setup.commands.last(),
-                        &st.forces,
-                        with_poses,
-                    );
-                    if let Err(e) = emit_to(&mut opts.sinks, &wanting, tick) {
-                        ending = Ending::Failed(e);
-                    }
+                if let Err(e) = emit::emit(&setup, &st, &mut opts.sinks, with_poses) {
+                    ending = Ending::Failed(e);
                 }
             }
             if opts.measure {
@@ -177,21 +162,6 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
     );
     summary.live = live;
     summary
-}
-
-/// Hands a tick to the sinks `wanting` it: a copy to each but the last, which takes it.
-fn emit_to(
-    sinks: &mut [Box<dyn TickSink + '_>],
-    wanting: &[usize],
-    tick: crate::record::tick::Tick,
-) -> Result<(), String> {
-    let Some((&last, rest)) = wanting.split_last() else {
-        return Ok(());
-    };
-    for &i in rest {
-        sinks[i].push(tick.clone())?;
-    }
-    sinks[last].push(tick)
 }
 
 fn run_info(setup: &Setup, st: &Stages) -> RunInfo {

@@ -95,6 +95,11 @@ impl Shard {
             .map_err(|r| format!("SLURM_ARRAY_TASK_ID/COUNT: {r}"))
     }
 
+    /// The case indices of `total` that `shard` runs (all of them without a shard).
+    pub fn cases(shard: Option<Shard>, total: usize) -> impl Iterator<Item = usize> {
+        (0..total).filter(move |i| shard.is_none_or(|s| i % s.count == s.index))
+    }
+
     /// The directory of this shard's results inside a sweep's directory.
     pub fn dir_name(&self) -> String {
         format!("shard-{}-of-{}", self.index, self.count)
@@ -211,8 +216,7 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepRepo
             serde_json::to_string_pretty(&manifest)?.as_bytes(),
         )?,
     }
-    let mine: Vec<usize> = (0..sweep.len())
-        .filter(|i| opts.shard.is_none_or(|s| i % s.count == s.index))
+    let mine: Vec<usize> = Shard::cases(opts.shard, sweep.len())
         .take(opts.limit.unwrap_or(usize::MAX))
         .collect();
     let journal_path = dir.join(JOURNAL);
@@ -220,11 +224,8 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepRepo
         mine.binary_search(&r.case).is_ok() && r.params == params_map(&sweep.case(r.case))
     })?;
     let resumed = done.len();
-    let todo: Vec<usize> = mine
-        .iter()
-        .copied()
-        .filter(|i| !done.iter().any(|r| r.case == *i))
-        .collect();
+    let have: std::collections::HashSet<usize> = done.iter().map(|r| r.case).collect();
+    let todo: Vec<usize> = mine.iter().copied().filter(|i| !have.contains(i)).collect();
     let journal = Mutex::new((
         OpenOptions::new()
             .create(true)

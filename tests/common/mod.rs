@@ -148,3 +148,15 @@ pub fn write_foreign_mcap(path: &Path) {
     }
     w.finish().unwrap();
 }
+
+/// Runs the `patwin` binary with `args`; (exit code, stderr).
+pub fn patwin(args: &[&str]) -> (Option<i32>, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_patwin"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}

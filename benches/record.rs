@@ -20,7 +20,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use patwin::record::{
     CommandSample, ContactSample, JointsSample, PaSample, Poses, Recorder, RecorderConfig, RunInfo,
-    SceneEntity, SceneShape, TaskSample, Tick, Values,
+    SceneEntity, SceneShape, TaskCommandSample, TaskSample, TaskUnitsSample, Tick, Values,
 };
 
 const TS_NS: u64 = 100_000;
@@ -58,6 +58,10 @@ fn config(name: &str, controlled: usize, capacity: usize) -> RecorderConfig {
                 .chain((1..N_LINKS).map(|k| format!("link_{k}")))
                 .chain(["flange".to_string(), "tool0".to_string()])
                 .collect(),
+            task_axes: vec!["arc".into()],
+            arc_radius_m: Some(0.4),
+            has_operator: false,
+            has_wall: true,
         },
         channel_capacity: capacity,
     }
@@ -113,9 +117,32 @@ fn tick(i: u64, controlled: usize) -> Tick {
             force_aperiodic: a(19, c),
             rho: 3.0,
         },
+        task_units: TaskUnitsSample {
+            pa: PaSample {
+                position: a(34, 1),
+                position_periodic: a(35, 1),
+                position_aperiodic: a(36, 1),
+                velocity: a(37, 1),
+                velocity_periodic: a(38, 1),
+                velocity_aperiodic: a(39, 1),
+                force: a(40, 1),
+                force_periodic: a(41, 1),
+                force_aperiodic: a(42, 1),
+            },
+            command: TaskCommandSample {
+                position_periodic: a(52, 1),
+                position_aperiodic: Values::from_elem(0.0, 1),
+                velocity_periodic: Values::from_elem(0.0, 1),
+                velocity_aperiodic: a(53, 1),
+                force_periodic: Values::from_elem(0.0, 1),
+                force_aperiodic: a(54, 1),
+            },
+        },
         task: TaskSample {
             tool_position: [s(20, 0), s(20, 1), s(20, 2)],
             tool_position_command: [s(21, 0), s(21, 1), s(21, 2)],
+            tool_displacement: [s(55, 0), s(55, 1), s(55, 2)],
+            tool_displacement_command: [s(56, 0), s(56, 1), s(56, 2)],
         },
         contact: ContactSample {
             wall_force: s(22, 0).abs(),

@@ -11,8 +11,8 @@ use foxglove::messages::{FrameTransforms, SceneUpdate};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use patwin::record::{
     CommandSample, ContactSample, JointsSample, PaSample, Poses, RecordError, Recorder,
-    RecorderConfig, RunInfo, SceneEntity, SceneShape, TaskSample, Tick, Values, read_recording,
-    read_series, summarize, topics,
+    RecorderConfig, RunInfo, SceneEntity, SceneShape, TaskCommandSample, TaskSample,
+    TaskUnitsSample, Tick, Values, read_recording, read_series, summarize, topics,
 };
 
 const TS_NS: u64 = 100_000; // 10 kHz
@@ -88,6 +88,10 @@ fn config(name: &str, capacity: usize) -> RecorderConfig {
             base_frame: "base_link".into(),
             scene: scene(0.5),
             contact_links: LINKS.map(String::from).to_vec(),
+            task_axes: vec!["arc".into()],
+            arc_radius_m: Some(0.375),
+            has_operator: true,
+            has_wall: true,
         },
         channel_capacity: capacity,
     }
@@ -163,9 +167,32 @@ fn tick(i: u64, tf_every: u64) -> Tick {
             force_aperiodic: arr(i, 19, nc),
             rho: 3.0 + value(i, 20, 0),
         },
+        task_units: TaskUnitsSample {
+            pa: PaSample {
+                position: arr(i, 40, 1),
+                position_periodic: arr(i, 41, 1),
+                position_aperiodic: arr(i, 42, 1),
+                velocity: arr(i, 43, 1),
+                velocity_periodic: arr(i, 44, 1),
+                velocity_aperiodic: arr(i, 45, 1),
+                force: arr(i, 46, 1),
+                force_periodic: arr(i, 47, 1),
+                force_aperiodic: arr(i, 48, 1),
+            },
+            command: TaskCommandSample {
+                position_periodic: arr(i, 60, 1),
+                position_aperiodic: arr(i, 61, 1),
+                velocity_periodic: arr(i, 62, 1),
+                velocity_aperiodic: arr(i, 63, 1),
+                force_periodic: arr(i, 64, 1),
+                force_aperiodic: arr(i, 65, 1),
+            },
+        },
         task: TaskSample {
             tool_position: [value(i, 21, 0), value(i, 21, 1), value(i, 21, 2)],
             tool_position_command: [value(i, 22, 0), value(i, 22, 1), value(i, 22, 2)],
+            tool_displacement: [value(i, 27, 0), value(i, 27, 1), value(i, 27, 2)],
+            tool_displacement_command: [value(i, 28, 0), value(i, 28, 1), value(i, 28, 2)],
         },
         contact: ContactSample {
             wall_force: value(i, 23, 0).abs(),
@@ -261,6 +288,8 @@ fn two_seconds_at_10_khz_read_back_with_the_mcap_crate() {
         r#"{"name":"synthetic","duration_s":2.0}"#
     );
     assert_eq!(meta["patwin"]["version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(meta["task_space"]["axes"], "arc");
+    assert_eq!(meta["task_space"]["arc_radius_m"], "0.375");
 
     let mut last = 0;
     let mut counts: BTreeMap<String, u64> = BTreeMap::new();
@@ -386,7 +415,60 @@ fn two_seconds_at_10_khz_read_back_with_the_mcap_crate() {
         command.column("rho").unwrap().values[42],
         3.0 + value(42, 20, 0)
     );
+    // The task-unit fields: one axis, named; the commands carry the joint names.
+    assert_eq!(pa.labels["task_axis"], ["arc"]);
+    for (signal, field) in [
+        "task_position",
+        "task_position_periodic",
+        "task_position_aperiodic",
+        "task_velocity",
+        "task_velocity_periodic",
+        "task_velocity_aperiodic",
+        "task_force",
+        "task_force_periodic",
+        "task_force_aperiodic",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let col = pa.column(field).unwrap();
+        assert_eq!(col.width, 1, "{field}");
+        assert_eq!(col.values[1234], value(1234, 40 + signal, 0), "{field}");
+    }
+    // /truth stays in joint units: no task axes, its task fields empty (read as 0).
+    let truth = recording.table(topics::TRUTH).unwrap();
+    assert!(truth.labels.get("task_axis").is_none_or(|l| l.is_empty()));
+    assert_eq!(truth.column("task_position").unwrap().values[7], 0.0);
+    let command = recording.table(topics::COMMAND).unwrap();
+    assert_eq!(command.labels["joint"], CONTROLLED);
+    assert_eq!(command.labels["task_axis"], ["arc"]);
+    for (signal, field) in [
+        "task_position_periodic",
+        "task_position_aperiodic",
+        "task_velocity_periodic",
+        "task_velocity_aperiodic",
+        "task_force_periodic",
+        "task_force_aperiodic",
+    ]
+    .iter()
+    .enumerate()
+    {
+        assert_eq!(
+            command.column(field).unwrap().values[99],
+            value(99, 60 + signal, 0),
+            "{field}"
+        );
+    }
     let task = recording.table(topics::TASK).unwrap();
+    assert_eq!(task.text["frame_id"].get(3), "world");
+    assert_eq!(
+        task.column("tool_displacement").unwrap().row(5),
+        [value(5, 27, 0), value(5, 27, 1), value(5, 27, 2)]
+    );
+    assert_eq!(
+        task.column("tool_displacement_command").unwrap().row(5),
+        [value(5, 28, 0), value(5, 28, 1), value(5, 28, 2)]
+    );
     assert_eq!(task.column("tool_position_command").unwrap().width, 3);
     assert_eq!(
         task.column("tool_position").unwrap().row(5),

@@ -16,13 +16,11 @@
 //! The start-up mode (`/command` `mode` differing from the scenario's control type, e.g.
 //! "position" before a PVAF run switches) is shaded grey in every time plot.
 //!
-//! Units: joint space (rad, N m) as recorded; but when the scenario commands one joint along the
-//! tool's arc (`commands.units == "task"` with `arc` keys), positions are shown in mm of arc
-//! length from the initial posture and forces in N along the arc, like the paper's figures.
-//! The arc radius is the tool's distance from the joint's axis, measured from the recording:
-//! the chord the tool travels for the largest angle the joint is commanded (or, without a
-//! commanded motion, measured) to turn, `r = |Δp| / (2 |sin(Δθ/2)|)`; without any motion the
-//! figure falls back to joint units.
+//! Units: joint space (rad, N m); but when the scenario commands one joint along the tool's arc
+//! (`/pa` `task_axis` = `["arc"]`), positions are shown in mm of arc length from the initial
+//! posture and forces in N along the arc, like the paper's figures. Those are the recording's
+//! own `task_*` fields (see [`crate::scenario::TaskSpace`]), so the figure shows exactly what
+//! Foxglove plots from the same file.
 //!
 //! Every series is decimated per pixel column with min/max envelopes (see
 //! [`super::envelope`]), so a minute at 10 kHz plots in about as long as it takes to read.
@@ -219,10 +217,9 @@ struct Run<'a> {
     wall_limit: Limit,
     operator_limit: Limit,
     task_units: bool,
-    /// Arc radius (m) when positions are shown in mm along the arc.
-    arc_radius: Option<f64>,
-    /// Initial angle of each controlled joint (rad), the origin of arc displacements.
-    theta0: Vec<f64>,
+    /// Positions and forces are shown along the tool's arc (mm, N), from the recording's
+    /// `task_*` fields; the arc's radius (m), when the recording names it.
+    arc: Option<Option<f64>>,
 }
 
 fn column<'t>(path: &Path, t: &'t Table, field: &str) -> Result<&'t Column, PlotError> {
@@ -334,19 +331,20 @@ impl<'a> Run<'a> {
             .and_then(|c| c.get("units"))
             .and_then(Value::as_str)
             == Some("task");
-        let uses_arc = commands.is_some_and(|c| {
-            [
-                "position_periodic",
-                "position_aperiodic",
-                "force_periodic",
-                "force_aperiodic",
-            ]
-            .iter()
-            .any(|k| c.get(k).and_then(|m| m.get("arc")).is_some())
-        });
-        let pos = column(path, pa, "position")?;
-        let theta0 = pos.row(0).to_vec();
-        let mut run = Run {
+        // The recording's task view along the arc (`/pa` `task_axis` = ["arc"]): recorded in
+        // mm and N, exactly as Foxglove plots it.
+        let along_arc = width == 1
+            && pa.labels.get("task_axis").is_some_and(|a| a == &["arc"])
+            && pa.column("task_position").is_some_and(|c| c.width == 1)
+            && command
+                .column("task_position_periodic")
+                .is_some_and(|c| c.width == 1);
+        let radius = rec
+            .metadata
+            .get("task_space")
+            .and_then(|m| m.get("arc_radius_m"))
+            .and_then(|r| r.parse::<f64>().ok());
+        Ok(Run {
             path,
             name,
             control,
@@ -370,49 +368,8 @@ impl<'a> Run<'a> {
             wall_limit,
             operator_limit,
             task_units,
-            arc_radius: None,
-            theta0,
-        };
-        if task_units && uses_arc && width == 1 {
-            run.arc_radius = run.estimate_arc_radius();
-        }
-        Ok(run)
-    }
-
-    /// Radius of the tool's arc about the (single) controlled joint's axis, from the chord of
-    /// the largest turn, commanded or else measured.
-    fn estimate_arc_radius(&self) -> Option<f64> {
-        let chord = |theta: Vec<f64>, p: &Column| -> Option<(f64, f64)> {
-            if p.width != 3 || theta.is_empty() {
-                return None;
-            }
-            let (i, d) = theta
-                .iter()
-                .enumerate()
-                .map(|(i, t)| (i, t - theta[0]))
-                .filter(|(_, d)| d.is_finite())
-                .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))?;
-            if d.abs() < 1e-3 {
-                return None;
-            }
-            let (a, b) = (p.row(0), p.row(i));
-            let c = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
-            let r = c / (2.0 * (d / 2.0).sin().abs());
-            (r.is_finite() && r > 1e-3).then_some((r, d.abs()))
-        };
-        let commanded = {
-            let (p, a) = (
-                self.command.column("position_periodic")?,
-                self.command.column("position_aperiodic")?,
-            );
-            let theta: Vec<f64> = p.values.iter().zip(&a.values).map(|(x, y)| x + y).collect();
-            chord(theta, self.task.column("tool_position_command")?)
-        };
-        let measured = chord(
-            self.pa.column("position")?.values.clone(),
-            self.task.column("tool_position")?,
-        );
-        commanded.or(measured).map(|(r, _)| r)
+            arc: along_arc.then_some(radius),
+        })
     }
 
     fn series(&self, t: &Table, field: &str, j: usize) -> Vec<f64> {
@@ -450,31 +407,21 @@ impl<'a> Run<'a> {
 
     fn joint_figure(&self, j: usize) -> Figure {
         let (pa, cmd) = (self.pa, self.command);
-        let r = self.arc_radius;
-        // Position: displacement along the arc in mm, or the angle in rad.
-        let pos = |mut v: Vec<f64>, origin: f64| -> Vec<f64> {
-            if let Some(r) = r {
-                v.iter_mut().for_each(|x| *x = (*x - origin) * r * 1e3);
-            }
-            v
+        // Along the arc: the `task_*` fields (mm, N); else the joint's (rad, N m).
+        let (prefix, p_unit, f_unit) = match self.arc {
+            Some(_) => (
+                "task_",
+                "position (mm, arc length)",
+                "force (N, along the arc)",
+            ),
+            None => ("", "angle (rad)", "torque (N m)"),
         };
-        let force = |mut v: Vec<f64>| -> Vec<f64> {
-            if let Some(r) = r {
-                v.iter_mut().for_each(|x| *x /= r);
-            }
-            v
-        };
-        let th0 = self.theta0[j];
-        let (p_unit, f_unit) = if r.is_some() {
-            ("position (mm, arc length)", "force (N, along the arc)")
-        } else {
-            ("angle (rad)", "torque (N m)")
-        };
-        let cp = self.series(cmd, "position_periodic", j);
-        let ca = self.series(cmd, "position_aperiodic", j);
+        let field = |f: &str| format!("{prefix}{f}");
+        let cp = self.series(cmd, &field("position_periodic"), j);
+        let ca = self.series(cmd, &field("position_aperiodic"), j);
         let ct: Vec<f64> = cp.iter().zip(&ca).map(|(a, b)| a + b).collect();
-        let fp = self.series(cmd, "force_periodic", j);
-        let fa = self.series(cmd, "force_aperiodic", j);
+        let fp = self.series(cmd, &field("force_periodic"), j);
+        let fa = self.series(cmd, &field("force_aperiodic"), j);
         let ft: Vec<f64> = fp.iter().zip(&fa).map(|(a, b)| a + b).collect();
         let t = &self.time;
         let resp = |name: &str, v: Vec<f64>| Line::new(name, colors::BLUE, t.clone(), v);
@@ -489,16 +436,16 @@ impl<'a> Run<'a> {
                 "position: response and command".into(),
                 p_unit,
                 vec![
-                    resp("response", pos(self.series(pa, "position", j), th0)),
-                    comm("command (P + A)", pos(ct, th0)),
+                    resp("response", self.series(pa, &field("position"), j)),
+                    comm("command (P + A)", ct),
                 ],
             ),
             self.panel(
                 "force: RTOB estimate and command".into(),
                 f_unit,
                 vec![
-                    resp("estimate", force(self.series(pa, "force", j))),
-                    comm("command (P + A)", force(ft)),
+                    resp("estimate", self.series(pa, &field("force"), j)),
+                    comm("command (P + A)", ft),
                 ],
             ),
             self.panel(
@@ -507,9 +454,9 @@ impl<'a> Run<'a> {
                 vec![
                     resp(
                         "periodic part (PASF)",
-                        pos(self.series(pa, "position_periodic", j), th0),
+                        self.series(pa, &field("position_periodic"), j),
                     ),
-                    comm("periodic command", pos(cp, th0)),
+                    comm("periodic command", cp),
                 ],
             ),
             self.panel(
@@ -518,9 +465,9 @@ impl<'a> Run<'a> {
                 vec![
                     resp(
                         "periodic part (PASF)",
-                        force(self.series(pa, "force_periodic", j)),
+                        self.series(pa, &field("force_periodic"), j),
                     ),
-                    comm("periodic command", force(fp)),
+                    comm("periodic command", fp),
                 ],
             ),
             self.panel(
@@ -529,9 +476,9 @@ impl<'a> Run<'a> {
                 vec![
                     resp(
                         "aperiodic part (PASF)",
-                        pos(self.series(pa, "position_aperiodic", j), 0.0),
+                        self.series(pa, &field("position_aperiodic"), j),
                     ),
-                    comm("aperiodic command", pos(ca, 0.0)),
+                    comm("aperiodic command", ca),
                 ],
             ),
             self.panel(
@@ -540,14 +487,15 @@ impl<'a> Run<'a> {
                 vec![
                     resp(
                         "aperiodic part (PASF)",
-                        force(self.series(pa, "force_aperiodic", j)),
+                        self.series(pa, &field("force_aperiodic"), j),
                     ),
-                    comm("aperiodic command", force(fa)),
+                    comm("aperiodic command", fa),
                 ],
             ),
         ];
-        let units = match r {
-            Some(r) => format!("task units along the tool's arc, r = {:.1} mm", r * 1e3),
+        let units = match self.arc {
+            Some(Some(r)) => format!("task units along the tool's arc, r = {:.1} mm", r * 1e3),
+            Some(None) => "task units along the tool's arc".into(),
             None => "joint space".into(),
         };
         Figure {
@@ -640,7 +588,13 @@ impl<'a> Run<'a> {
         let t = &self.time;
         let mut panels = Vec::new();
         for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+            // The recorded displacement (mm), as Foxglove plots it; a recording without it
+            // (from an older patwin) gives the position less its first sample.
             let disp = |field: &str| -> Vec<f64> {
+                let recorded = field.replace("position", "displacement");
+                if self.task.column(&recorded).is_some() {
+                    return self.series(self.task, &recorded, k);
+                }
                 let v = self.series(self.task, field, k);
                 let v0 = v[0];
                 v.iter().map(|x| (x - v0) * 1e3).collect()

@@ -70,8 +70,17 @@ fn refill(dst: &mut Vec<f64>, src: &[f64]) {
     dst.extend_from_slice(src);
 }
 
-/// Refills a `patwin.Pa` message (`/pa` or `/truth`) from a tick's sample.
-fn refill_pa(msg: &mut Pa, p: &PaSample) {
+/// Refills a `patwin.Pa` message (`/pa` or `/truth`) from a tick's sample and its task view.
+fn refill_pa(msg: &mut Pa, p: &PaSample, task: &PaSample) {
+    refill(&mut msg.task_position, &task.position);
+    refill(&mut msg.task_position_periodic, &task.position_periodic);
+    refill(&mut msg.task_position_aperiodic, &task.position_aperiodic);
+    refill(&mut msg.task_velocity, &task.velocity);
+    refill(&mut msg.task_velocity_periodic, &task.velocity_periodic);
+    refill(&mut msg.task_velocity_aperiodic, &task.velocity_aperiodic);
+    refill(&mut msg.task_force, &task.force);
+    refill(&mut msg.task_force_periodic, &task.force_periodic);
+    refill(&mut msg.task_force_aperiodic, &task.force_aperiodic);
     refill(&mut msg.position, &p.position);
     refill(&mut msg.position_periodic, &p.position_periodic);
     refill(&mut msg.position_aperiodic, &p.position_aperiodic);
@@ -85,7 +94,13 @@ fn refill_pa(msg: &mut Pa, p: &PaSample) {
 
 impl TickEncoder {
     pub fn new(cfg: &super::RunInfo) -> TickEncoder {
-        let tf_layout = TfLayout::new(&cfg.urdf_text, &cfg.link_names, &cfg.base_frame);
+        let tf_layout = TfLayout::new(
+            &cfg.urdf_text,
+            &cfg.link_names,
+            &cfg.base_frame,
+            cfg.has_operator,
+            cfg.has_wall,
+        );
         let tf_msg = tf_layout.template();
         TickEncoder {
             buf: Vec::with_capacity(4096),
@@ -95,13 +110,19 @@ impl TickEncoder {
             },
             pa_msg: Pa {
                 joint: cfg.controlled_joints.clone(),
+                task_axis: cfg.task_axes.clone(),
                 ..Pa::default()
             },
+            // `/truth` stays in joint units: no task axes.
             truth_msg: Pa {
                 joint: cfg.controlled_joints.clone(),
                 ..Pa::default()
             },
-            command_msg: Command::default(),
+            command_msg: Command {
+                joint: cfg.controlled_joints.clone(),
+                task_axis: cfg.task_axes.clone(),
+                ..Command::default()
+            },
             contact_msg: Contact::default(),
             contact_links: cfg.contact_links.clone(),
             tf_layout,
@@ -155,13 +176,13 @@ impl TickEncoder {
         result?;
 
         let mut pa = std::mem::take(&mut self.pa_msg);
-        refill_pa(&mut pa, &tick.pa);
+        refill_pa(&mut pa, &tick.pa, &tick.task_units.pa);
         let result = self.write_msg(PA, t, &pa, out);
         self.pa_msg = pa;
         result?;
 
         let mut truth = std::mem::take(&mut self.truth_msg);
-        refill_pa(&mut truth, &tick.truth);
+        refill_pa(&mut truth, &tick.truth, &PaSample::default());
         let result = self.write_msg(TRUTH, t, &truth, out);
         self.truth_msg = truth;
         result?;
@@ -176,6 +197,13 @@ impl TickEncoder {
         refill(&mut command.force_periodic, &c.force_periodic);
         refill(&mut command.force_aperiodic, &c.force_aperiodic);
         command.rho = c.rho;
+        let c = &tick.task_units.command;
+        refill(&mut command.task_position_periodic, &c.position_periodic);
+        refill(&mut command.task_position_aperiodic, &c.position_aperiodic);
+        refill(&mut command.task_velocity_periodic, &c.velocity_periodic);
+        refill(&mut command.task_velocity_aperiodic, &c.velocity_aperiodic);
+        refill(&mut command.task_force_periodic, &c.force_periodic);
+        refill(&mut command.task_force_aperiodic, &c.force_aperiodic);
         let result = self.write_msg(COMMAND, t, &command, out);
         self.command_msg = command;
         result?;
@@ -183,6 +211,9 @@ impl TickEncoder {
         let msg = Task {
             tool_position: tick.task.tool_position,
             tool_position_command: tick.task.tool_position_command,
+            frame_id: "world",
+            tool_displacement: tick.task.tool_displacement,
+            tool_displacement_command: tick.task.tool_displacement_command,
         };
         self.write_msg(TASK, t, &msg, out)?;
 

@@ -36,7 +36,7 @@ pub use read::{
 };
 pub use tick::{
     CommandSample, ContactSample, JointsSample, PaSample, Poses, SceneEntity, SceneShape,
-    TaskSample, Tick, Values,
+    TaskCommandSample, TaskSample, TaskUnitsSample, Tick, Values,
 };
 
 use writer::{Cmd, Sink, WriterReport};
@@ -121,6 +121,14 @@ pub struct RunInfo {
     pub scene: Vec<SceneEntity>,
     /// The names the ticks' contact links index.
     pub contact_links: Vec<String>,
+    /// The scenario's task axes (`["arc"]`, `["x", "y", "z"]`; empty in joint units): the
+    /// `task_axis` of `/pa`, `/truth` and `/command`.
+    pub task_axes: Vec<String>,
+    /// The arc's radius (m) when the task axis is the tool's arc (metadata `task_space`).
+    pub arc_radius_m: Option<f64>,
+    /// Whether the scenario has an operator and a wall (their frames are in `/tf` only then).
+    pub has_operator: bool,
+    pub has_wall: bool,
 }
 
 /// What a recording needs besides the ticks.
@@ -177,6 +185,7 @@ struct Shape {
     controlled: usize,
     links: usize,
     contact_links: usize,
+    task_axes: usize,
 }
 
 impl Recorder {
@@ -204,6 +213,7 @@ impl Recorder {
                 controlled: cfg.run.controlled_joints.len(),
                 links: cfg.run.link_names.len(),
                 contact_links: cfg.run.contact_links.len(),
+                task_axes: cfg.run.task_axes.len(),
             },
             waits: 0,
             ticks: 0,
@@ -289,6 +299,7 @@ impl Recorder {
             controlled,
             links,
             contact_links,
+            task_axes,
         } = self.shape;
         let j = &tick.joints;
         let c = &tick.command;
@@ -306,13 +317,29 @@ impl Recorder {
             ]
             .map(|(field, len)| (name, field, len))
         };
-        for (topic, field, len) in pa_widths("pa", &tick.pa)
+        let u = &tick.task_units;
+        let tc = &u.command;
+        let task_command = [
+            ("position_periodic", tc.position_periodic.len()),
+            ("position_aperiodic", tc.position_aperiodic.len()),
+            ("velocity_periodic", tc.velocity_periodic.len()),
+            ("velocity_aperiodic", tc.velocity_aperiodic.len()),
+            ("force_periodic", tc.force_periodic.len()),
+            ("force_aperiodic", tc.force_aperiodic.len()),
+        ]
+        .map(|(field, len)| ("task_units.command", field, len, task_axes));
+        let per_joint = pa_widths("pa", &tick.pa)
             .into_iter()
             .chain(pa_widths("truth", &tick.truth))
-        {
-            if len != controlled {
+            .map(|(t, f, len)| (t, f, len, controlled));
+        let per_axis = pa_widths("task_units.pa", &u.pa)
+            .into_iter()
+            .map(|(t, f, len)| (t, f, len, task_axes))
+            .chain(task_command);
+        for (topic, field, len, want) in per_joint.chain(per_axis) {
+            if len != want {
                 return Err(self.invalid(format!(
-                    "tick at {} ns: {topic}.{field} has {len} values, expected {controlled}",
+                    "tick at {} ns: {topic}.{field} has {len} values, expected {want}",
                     tick.time_ns
                 )));
             }

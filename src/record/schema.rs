@@ -15,13 +15,22 @@ use foxglove::messages::{
     SceneEntity as FgEntity, SceneEntityDeletion, SceneUpdate, SpherePrimitive, Timestamp, Vector3,
     scene_entity_deletion,
 };
-use foxglove::prost_types::{FileDescriptorProto, FileDescriptorSet};
+use foxglove::prost_types::{
+    FileDescriptorProto, FileDescriptorSet, SourceCodeInfo, source_code_info,
+};
 use nalgebra::Isometry3;
 
 use super::tick::{SceneEntity, SceneShape};
 
 /// Protobuf package of the custom schemas: the schema names are `patwin.Joints`, `patwin.Pa`, ...
 pub const PACKAGE: &str = "patwin";
+
+/// Units and meaning of each field of a custom message, in declaration order: written into the
+/// schema as the fields' comments (`SourceCodeInfo`), so a reader of the file sees them, and
+/// quoted by the README's topic table. Each text starts with the unit (`-` for none).
+pub trait FieldDocs {
+    const FIELDS: &'static [(&'static str, &'static str)];
+}
 
 /// `/joints`: per joint of the arm, URDF joint order.
 #[derive(Debug, Clone, Default, PartialEq, Encode)]
@@ -34,7 +43,22 @@ pub struct Joints {
     pub current: Vec<f64>,
 }
 
-/// `/pa`: periodic/aperiodic split per controlled joint (joint space).
+impl FieldDocs for Joints {
+    const FIELDS: &'static [(&'static str, &'static str)] = &[
+        ("name", "-; joint names, URDF joint order"),
+        ("position", "rad; true joint angles"),
+        ("velocity", "rad/s; true joint velocities"),
+        (
+            "velocity_measured",
+            "rad/s; the velocities the controllers measured (pseudo-derivative of the encoder)",
+        ),
+        ("torque", "N m; motor torque at the link, Gr Kt I"),
+        ("current", "A; applied (saturated) motor current"),
+    ];
+}
+
+/// `/pa` (and `/truth`): periodic/aperiodic split per controlled joint, in joint space, and
+/// (`/pa` only) in the scenario's task units.
 #[derive(Debug, Clone, Default, PartialEq, Encode)]
 pub struct Pa {
     pub joint: Vec<String>,
@@ -47,9 +71,56 @@ pub struct Pa {
     pub force: Vec<f64>,
     pub force_periodic: Vec<f64>,
     pub force_aperiodic: Vec<f64>,
+    pub task_axis: Vec<String>,
+    pub task_position: Vec<f64>,
+    pub task_position_periodic: Vec<f64>,
+    pub task_position_aperiodic: Vec<f64>,
+    pub task_velocity: Vec<f64>,
+    pub task_velocity_periodic: Vec<f64>,
+    pub task_velocity_aperiodic: Vec<f64>,
+    pub task_force: Vec<f64>,
+    pub task_force_periodic: Vec<f64>,
+    pub task_force_aperiodic: Vec<f64>,
 }
 
-/// `/command`: commands per controlled joint (joint space).
+impl FieldDocs for Pa {
+    const FIELDS: &'static [(&'static str, &'static str)] = &[
+        ("joint", "-; the controlled joints' names"),
+        ("position", "rad; joint angle (/pa: encoder; /truth: true)"),
+        ("position_periodic", "rad; periodic part (PASF)"),
+        ("position_aperiodic", "rad; aperiodic part (PASF)"),
+        (
+            "velocity",
+            "rad/s; joint velocity (/pa: measured; /truth: true)",
+        ),
+        ("velocity_periodic", "rad/s; periodic part"),
+        ("velocity_aperiodic", "rad/s; aperiodic part"),
+        (
+            "force",
+            "N m; reaction torque (/pa: RTOB estimate; /truth: the engine's contact forces through J^T)",
+        ),
+        ("force_periodic", "N m; periodic part"),
+        ("force_aperiodic", "N m; aperiodic part"),
+        (
+            "task_axis",
+            "-; the scenario's task axes: [arc] or [x, y, z]; empty when it commands in joint units, and in /truth",
+        ),
+        (
+            "task_position",
+            "mm; displacement from the initial posture along each task axis",
+        ),
+        ("task_position_periodic", "mm; periodic part"),
+        ("task_position_aperiodic", "mm; aperiodic part"),
+        ("task_velocity", "mm/s; velocity along each task axis"),
+        ("task_velocity_periodic", "mm/s; periodic part"),
+        ("task_velocity_aperiodic", "mm/s; aperiodic part"),
+        ("task_force", "N; force along each task axis"),
+        ("task_force_periodic", "N; periodic part"),
+        ("task_force_aperiodic", "N; aperiodic part"),
+    ];
+}
+
+/// `/command`: commands per controlled joint (joint space) and per task axis (task units).
 #[derive(Debug, Clone, Default, PartialEq, Encode)]
 pub struct Command {
     pub mode: &'static str,
@@ -60,13 +131,91 @@ pub struct Command {
     pub force_periodic: Vec<f64>,
     pub force_aperiodic: Vec<f64>,
     pub rho: f64,
+    pub joint: Vec<String>,
+    pub task_axis: Vec<String>,
+    pub task_position_periodic: Vec<f64>,
+    pub task_position_aperiodic: Vec<f64>,
+    pub task_velocity_periodic: Vec<f64>,
+    pub task_velocity_aperiodic: Vec<f64>,
+    pub task_force_periodic: Vec<f64>,
+    pub task_force_aperiodic: Vec<f64>,
 }
 
-/// `/task`: tool position (m, world).
+impl FieldDocs for Command {
+    const FIELDS: &'static [(&'static str, &'static str)] = &[
+        (
+            "mode",
+            "-; the control in use: the start-up control (e.g. position), then the scenario's",
+        ),
+        (
+            "position_periodic",
+            "rad; periodic position command (absolute angle)",
+        ),
+        ("position_aperiodic", "rad; aperiodic position command"),
+        ("velocity_periodic", "rad/s; periodic velocity command"),
+        ("velocity_aperiodic", "rad/s; aperiodic velocity command"),
+        (
+            "force_periodic",
+            "N m; periodic force command (with the wall's preload)",
+        ),
+        ("force_aperiodic", "N m; aperiodic force command"),
+        ("rho", "rad/s; separation frequency of the PASF in use"),
+        ("joint", "-; the controlled joints' names"),
+        (
+            "task_axis",
+            "-; the scenario's task axes: [arc] or [x, y, z]; empty when it commands in joint units",
+        ),
+        (
+            "task_position_periodic",
+            "mm; periodic displacement command from the initial posture",
+        ),
+        (
+            "task_position_aperiodic",
+            "mm; aperiodic displacement command",
+        ),
+        ("task_velocity_periodic", "mm/s; periodic velocity command"),
+        (
+            "task_velocity_aperiodic",
+            "mm/s; aperiodic velocity command",
+        ),
+        (
+            "task_force_periodic",
+            "N; periodic force command (with the wall's preload)",
+        ),
+        ("task_force_aperiodic", "N; aperiodic force command"),
+    ];
+}
+
+/// `/task`: the tool position.
 #[derive(Debug, Clone, Default, PartialEq, Encode)]
 pub struct Task {
     pub tool_position: [f64; 3],
     pub tool_position_command: [f64; 3],
+    pub frame_id: &'static str,
+    pub tool_displacement: [f64; 3],
+    pub tool_displacement_command: [f64; 3],
+}
+
+impl FieldDocs for Task {
+    const FIELDS: &'static [(&'static str, &'static str)] = &[
+        (
+            "tool_position",
+            "m; true tool0 position (x, y, z) in frame_id",
+        ),
+        (
+            "tool_position_command",
+            "m; commanded tool0 position (the forward kinematics of the commanded angles)",
+        ),
+        ("frame_id", "-; the frame of the positions (world)"),
+        (
+            "tool_displacement",
+            "mm; true tool0 displacement from its position at the start",
+        ),
+        (
+            "tool_displacement_command",
+            "mm; commanded displacement from the commanded position at the start",
+        ),
+    ];
 }
 
 /// `/contact`: ground-truth contact forces, where they act, and the safety monitor's state.
@@ -81,6 +230,39 @@ pub struct Contact {
     pub wall_link: String,
     pub operator_point: [f64; 3],
     pub operator_link: String,
+}
+
+impl FieldDocs for Contact {
+    const FIELDS: &'static [(&'static str, &'static str)] = &[
+        (
+            "wall_force",
+            "N; normal contact force between the wall and the arm (physics engine, >= 0)",
+        ),
+        (
+            "operator_force",
+            "N; force between the operator's hand and the arm (physics engine, >= 0)",
+        ),
+        (
+            "protective_stop",
+            "-; true once the safety monitor has stopped the arm",
+        ),
+        (
+            "wall_point",
+            "m; centre of the wall's contact, world (NaN without contact)",
+        ),
+        (
+            "wall_link",
+            "-; URDF link that carried most of the wall's force",
+        ),
+        (
+            "operator_point",
+            "m; centre of the operator's contact, world (NaN without contact)",
+        ),
+        (
+            "operator_link",
+            "-; URDF link that carried most of the operator's force",
+        ),
+    ];
 }
 
 /// A schema as stored in the MCAP file.
@@ -98,15 +280,37 @@ pub struct SchemaDef {
 /// and file it under one package so that the schema names read `patwin.Pa`, `patwin.Joints`, ...
 // (`ProtobufField` stays unimported here: in scope, it would make the derive's own
 // `self.encoded_len()` calls ambiguous.)
-pub fn custom_schema<T: foxglove::protobuf::ProtobufField + Encode>() -> SchemaDef {
+///
+/// Each field carries its [`FieldDocs`] text as its comment (`SourceCodeInfo`), unit first.
+pub fn custom_schema<T: foxglove::protobuf::ProtobufField + Encode + FieldDocs>() -> SchemaDef {
     let message = <T as foxglove::protobuf::ProtobufField>::message_descriptor()
         .expect("derived messages have a descriptor");
     let short = message.name.clone().expect("derived messages are named");
+    let location = |path: Vec<i32>, comment: &str| source_code_info::Location {
+        path,
+        span: vec![0, 0, 0],
+        trailing_comments: Some(format!(" {comment}")),
+        ..Default::default()
+    };
+    // Paths: 4 = FileDescriptorProto.message_type, 2 = DescriptorProto.field.
+    let mut locations = Vec::new();
+    for (i, field) in message.field.iter().enumerate() {
+        let name = field.name();
+        let doc = T::FIELDS
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, d)| *d)
+            .unwrap_or_else(|| panic!("{short}.{name} has no FieldDocs entry"));
+        locations.push(location(vec![4, 0, 2, i as i32], doc));
+    }
     let file = FileDescriptorProto {
         name: Some(format!("{PACKAGE}/{short}.proto")),
         package: Some(PACKAGE.to_string()),
         syntax: Some("proto3".to_string()),
         message_type: vec![message],
+        source_code_info: Some(SourceCodeInfo {
+            location: locations,
+        }),
         ..Default::default()
     };
     let set = FileDescriptorSet { file: vec![file] };
@@ -223,13 +427,19 @@ pub struct TfLayout {
 impl TfLayout {
     /// Builds the tree Foxglove needs to draw the URDF: world -> base frame, then every link
     /// from its URDF parent link (so that the tree agrees with the one the URDF layer builds from
-    /// the joints), and world -> "operator", world -> "wall".
+    /// the joints), and world -> "operator", world -> "wall" for the bodies the scenario has.
     ///
     /// The parent of a link is read from the URDF's `<joint>` elements; when the URDF cannot be
     /// parsed or a link's parent is not among `link_names`, the previous link of the list is used
     /// (a serial chain). Poses stay right in every case, since each transform is computed from
     /// the world poses of both frames.
-    pub fn new(urdf_text: &str, link_names: &[String], base_frame: &str) -> TfLayout {
+    pub fn new(
+        urdf_text: &str,
+        link_names: &[String],
+        base_frame: &str,
+        operator: bool,
+        wall: bool,
+    ) -> TfLayout {
         let parents = urdf_parents(urdf_text);
         let index: BTreeMap<&str, usize> = link_names
             .iter()
@@ -257,8 +467,12 @@ impl TfLayout {
                 TfSource::LinkToLink { parent, child },
             ));
         }
-        entries.push(("world".into(), "operator".into(), TfSource::Operator));
-        entries.push(("world".into(), "wall".into(), TfSource::Wall));
+        if operator {
+            entries.push(("world".into(), "operator".into(), TfSource::Operator));
+        }
+        if wall {
+            entries.push(("world".into(), "wall".into(), TfSource::Wall));
+        }
         TfLayout { entries }
     }
 
@@ -394,7 +608,7 @@ mod tests {
             <joint name="j3" type="fixed"><parent link="a"/><child link="c"/></joint>
         </robot>"#;
         let names: Vec<String> = ["base_link", "a", "b", "c"].map(String::from).to_vec();
-        let layout = TfLayout::new(urdf, &names, "base_link");
+        let layout = TfLayout::new(urdf, &names, "base_link", true, true);
         let pairs: Vec<(&str, &str)> = layout
             .entries
             .iter()
@@ -411,6 +625,14 @@ mod tests {
                 ("world", "wall")
             ]
         );
+        // Without an operator and a wall, their frames are not in the tree.
+        let bare = TfLayout::new(urdf, &names, "base_link", false, false);
+        assert!(
+            bare.entries
+                .iter()
+                .all(|(_, c, _)| c != "operator" && c != "wall")
+        );
+        assert_eq!(bare.entries.len(), 4);
     }
 
     #[test]

@@ -53,6 +53,32 @@ pub struct CommandSample {
     pub rho: f64,
 }
 
+/// Commands in the scenario's task units, per task axis: the `task_*` fields of `/command`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TaskCommandSample {
+    /// Displacement (mm; the periodic one from the initial posture).
+    pub position_periodic: Values,
+    pub position_aperiodic: Values,
+    /// Its rate (mm/s).
+    pub velocity_periodic: Values,
+    pub velocity_aperiodic: Values,
+    /// Force (N; the periodic one with the wall's preload).
+    pub force_periodic: Values,
+    pub force_aperiodic: Values,
+}
+
+/// The P/A signals and commands in the scenario's task units (mm, mm/s, N; see
+/// [`crate::scenario::TaskSpace`]): the `task_*` fields of `/pa` and `/command`. Empty in a
+/// scenario that states its commands in joint units. (`/truth` stays in joint units: a view of
+/// it would cost as much again per tick and per byte.)
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TaskUnitsSample {
+    /// `/pa` in task units (positions mm, velocities mm/s, forces N).
+    pub pa: PaSample,
+    /// `/command` in task units.
+    pub command: TaskCommandSample,
+}
+
 /// Tool position, topic `/task`.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct TaskSample {
@@ -60,6 +86,10 @@ pub struct TaskSample {
     pub tool_position: [f64; 3],
     /// Commanded tool0 position (m), where the scenario commands a tool path (else the true one).
     pub tool_position_command: [f64; 3],
+    /// True tool0 displacement from its position at the start of the run (mm, world axes).
+    pub tool_displacement: [f64; 3],
+    /// Commanded tool0 displacement from the commanded position at the start (mm, world axes).
+    pub tool_displacement_command: [f64; 3],
 }
 
 /// Contact forces from the physics engine, topic `/contact`.
@@ -91,6 +121,8 @@ pub struct Tick {
     /// separated by a PASF outside the loop, sampled at the instant the controller sensed.
     pub truth: PaSample,
     pub command: CommandSample,
+    /// `/pa` and `/command` in the scenario's task units.
+    pub task_units: TaskUnitsSample,
     pub task: TaskSample,
     pub contact: ContactSample,
     /// World poses of the URDF links (base first) and of the operator's hand, for `/tf`;

@@ -116,6 +116,14 @@ impl Sink {
         };
         out.metadata("scenario", [("json", cfg.run.scenario_json.as_str())])?;
         out.metadata("patwin", [("version", env!("CARGO_PKG_VERSION"))])?;
+        // The units of the `task_*` fields: the axes, and the arc's radius for an arc.
+        let axes = cfg.run.task_axes.join(",");
+        let radius = cfg.run.arc_radius_m.map(|r| format!("{r}"));
+        let mut task = vec![("axes", axes.as_str())];
+        if let Some(r) = &radius {
+            task.push(("arc_radius_m", r.as_str()));
+        }
+        out.metadata("task_space", task)?;
         for (slot, topic, def) in encode::channels() {
             let schema_id = out
                 .writer

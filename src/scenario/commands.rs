@@ -7,6 +7,7 @@ use nalgebra::{DMatrix, DVector, Matrix3, Point3, Vector3};
 use crate::control::Commands;
 use crate::robot::model::{IkError, IkOptions, NominalModel};
 use crate::scenario::spec::{CommandSpec, Units};
+use crate::scenario::task_space::TaskSpace;
 use crate::scenario::wave::{self, Wave, WaveError};
 
 /// A problem with a scenario's commands; [`CommandError::field`] names the scenario field.
@@ -92,6 +93,9 @@ pub struct CommandGenerator {
     /// Constant added to the periodic force command of each controlled joint (N m): the wall's preload.
     preload: Vec<f64>,
     out: Vec<Commands>,
+    /// The same commands in the scenario's task units, one per task axis (none in joint units):
+    /// angles as mm, rates as mm/s, forces as N (see [`Self::task_last`]).
+    task_out: Vec<Commands>,
     q_cmd: Vec<f64>,
     tool: Point3<f64>,
 }
@@ -188,6 +192,11 @@ impl CommandGenerator {
             },
         };
         let tool = model.tool_position(q0);
+        let axes = match mapping {
+            Mapping::Joint(_) => 0,
+            Mapping::Arc { .. } => 1,
+            Mapping::Tool { .. } => 3,
+        };
         let mut g = Self {
             mapping,
             model,
@@ -195,6 +204,7 @@ impl CommandGenerator {
             controlled: controlled.to_vec(),
             preload,
             out: vec![Commands::default(); controlled.len()],
+            task_out: vec![Commands::default(); axes],
             q_cmd: q0.to_vec(),
             tool,
         };
@@ -235,6 +245,14 @@ impl CommandGenerator {
                     f_p: self.preload[0] + wave::value(&ch.force_p, t) * r,
                     f_a: wave::value(&ch.force_a, t) * r,
                 };
+                self.task_out[0] = Commands {
+                    theta_p: wave::value(&ch.position_p, t),
+                    theta_a: wave::value(&ch.position_a, t),
+                    v_p: wave::rate(&ch.position_p, t),
+                    v_a: wave::rate(&ch.position_a, t),
+                    f_p: self.preload[0] / r + wave::value(&ch.force_p, t),
+                    f_a: wave::value(&ch.force_a, t),
+                };
             }
             Mapping::Tool {
                 axes,
@@ -245,10 +263,13 @@ impl CommandGenerator {
                 let v = |f: &dyn Fn(&Channels) -> f64| {
                     Vector3::new(f(&axes[0]), f(&axes[1]), f(&axes[2]))
                 };
-                let dp_p = v(&|c| wave::value(&c.position_p, t)) * 1e-3;
-                let dp_a = v(&|c| wave::value(&c.position_a, t)) * 1e-3;
-                let rate_p = v(&|c| wave::rate(&c.position_p, t)) * 1e-3;
-                let rate_a = v(&|c| wave::rate(&c.position_a, t)) * 1e-3;
+                // The scenario's values (mm, mm/s, N), then metres.
+                let mm_p = v(&|c| wave::value(&c.position_p, t));
+                let mm_a = v(&|c| wave::value(&c.position_a, t));
+                let mm_rate_p = v(&|c| wave::rate(&c.position_p, t));
+                let mm_rate_a = v(&|c| wave::rate(&c.position_a, t));
+                let (dp_p, dp_a) = (mm_p * 1e-3, mm_a * 1e-3);
+                let (rate_p, rate_a) = (mm_rate_p * 1e-3, mm_rate_a * 1e-3);
                 let f_p = v(&|c| wave::value(&c.force_p, t));
                 let f_a = v(&|c| wave::value(&c.force_a, t));
                 let target_p = *p0 + dp_p;
@@ -269,6 +290,29 @@ impl CommandGenerator {
                 let vt = least_squares(jt, &(rate_p + rate_a));
                 let tp = jp.transpose() * DVector::from_column_slice(f_p.as_slice());
                 let ta = jt.transpose() * DVector::from_column_slice(f_a.as_slice());
+                // The preload (joint space) as a tool force along the periodic path: (Jᵀ)⁺ τ.
+                let preload = if self.preload.iter().all(|&p| p == 0.0) {
+                    Vector3::zeros()
+                } else {
+                    let tau = DVector::from_column_slice(&self.preload);
+                    jp.transpose()
+                        .pseudo_inverse(1e-9)
+                        .map(|pinv| {
+                            let f = pinv * tau;
+                            Vector3::new(f[0], f[1], f[2])
+                        })
+                        .unwrap_or_else(|_| Vector3::zeros())
+                };
+                for a in 0..3 {
+                    self.task_out[a] = Commands {
+                        theta_p: mm_p[a],
+                        theta_a: mm_a[a],
+                        v_p: mm_rate_p[a],
+                        v_a: mm_rate_a[a],
+                        f_p: preload[a] + f_p[a],
+                        f_a: f_a[a],
+                    };
+                }
                 for (k, &j) in self.controlled.iter().enumerate() {
                     self.out[k] = Commands {
                         theta_p: periodic.q[j],
@@ -305,6 +349,26 @@ impl CommandGenerator {
     /// The controlled joints' commands of the last [`Self::at`].
     pub fn last(&self) -> &[Commands] {
         &self.out
+    }
+
+    /// The commands of the last [`Self::eval`] in the scenario's task units, one per axis of
+    /// [`Self::task_space`] (none in joint units): `theta_*` the displacement (mm, the periodic
+    /// one from the initial posture), `v_*` its rate (mm/s), `f_*` the force (N, the periodic
+    /// one with the wall's preload).
+    pub fn task_last(&self) -> &[Commands] {
+        &self.task_out
+    }
+
+    /// The units the scenario states its commands in, for viewing joint signals in them.
+    pub fn task_space(&self) -> TaskSpace {
+        match &self.mapping {
+            Mapping::Joint(_) => TaskSpace::Joint,
+            Mapping::Arc { radius, .. } => TaskSpace::Arc {
+                radius_m: *radius,
+                theta0_rad: self.q0[self.controlled[0]],
+            },
+            Mapping::Tool { p0, .. } => TaskSpace::Tool { p0: *p0 },
+        }
     }
 
     /// Metres (and newtons) per joint unit for the objectives: the arc radius for arc commands.

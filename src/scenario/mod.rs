@@ -5,6 +5,7 @@ pub mod commands;
 pub mod realism;
 pub mod setup;
 pub mod spec;
+pub mod task_space;
 pub mod wave;
 
 use std::path::{Path, PathBuf};
@@ -13,6 +14,7 @@ pub use commands::{CommandError, CommandGenerator};
 pub use realism::{Profile, Realism, RealismSpec};
 pub use setup::Setup;
 pub use spec::Scenario;
+pub use task_space::{TaskMap, TaskSpace};
 
 /// A problem with a scenario: one line naming the file and the field.
 #[derive(Debug, Clone, thiserror::Error)]

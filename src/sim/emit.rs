@@ -4,11 +4,11 @@
 use crate::control::{Commands, JointTick};
 use crate::record::tick::{
     CommandSample, ContactSample, JointsSample, PaSample, Poses, SceneEntity, SceneShape,
-    TaskSample, Tick, Values,
+    TaskCommandSample, TaskSample, TaskUnitsSample, Tick, Values,
 };
 use crate::scenario::Setup;
+use crate::sim::TickSink;
 use crate::sim::stages::Stages;
-use crate::sim::{Signals, TickSink};
 
 /// Emit: the tick to every sink that wants it (a copy to each but the last, which takes it),
 /// built only when one does (the live view wants about one tick in ten, a sweep case none).
@@ -25,14 +25,7 @@ pub(super) fn emit(
     let Some((&last, rest)) = wanting.split_last() else {
         return Ok(());
     };
-    let tick = make_tick(
-        setup,
-        &st.ticks,
-        st.truth.as_ref().map(|t| t.signals()).unwrap_or(&[]),
-        setup.commands.last(),
-        &st.forces,
-        with_poses,
-    );
+    let tick = make_tick(setup, st, with_poses);
     for &i in rest {
         sinks[i].push(tick.clone())?;
     }
@@ -88,14 +81,11 @@ fn tick_time_ns(setup: &Setup) -> u64 {
     (setup.twin.steps() as f64 * setup.scenario.ts_s * 1e9).round() as u64
 }
 
-fn make_tick(
-    setup: &Setup,
-    ticks: &[JointTick],
-    truth: &[Signals],
-    cmds: &[Commands],
-    forces: &crate::contact::ContactForces,
-    with_poses: bool,
-) -> Tick {
+fn make_tick(setup: &Setup, stages: &Stages, with_poses: bool) -> Tick {
+    let ticks = &stages.ticks;
+    let truth = stages.truth.as_ref().map(|t| t.signals()).unwrap_or(&[]);
+    let cmds = setup.commands.last();
+    let forces = &stages.forces;
     let st = setup.twin.state();
     let sel = |f: &dyn Fn(&JointTick) -> f64| -> Values {
         setup.controlled.iter().map(|&j| f(&ticks[j])).collect()
@@ -108,6 +98,32 @@ fn make_tick(
         .translation
         .vector;
     let tc = setup.commands.tool_command();
+    let displacement =
+        |p: [f64; 3], origin: &nalgebra::Point3<f64>| [0, 1, 2].map(|a| (p[a] - origin[a]) * 1e3);
+    let (tool, tc) = ([tool.x, tool.y, tool.z], [tc.x, tc.y, tc.z]);
+    let pa = PaSample {
+        position: sel(&|x| x.theta),
+        position_periodic: sel(&|x| x.theta_p),
+        position_aperiodic: sel(&|x| x.theta_a),
+        velocity: sel(&|x| x.v),
+        velocity_periodic: sel(&|x| x.v_p),
+        velocity_aperiodic: sel(&|x| x.v_a),
+        force: sel(&|x| x.f),
+        force_periodic: sel(&|x| x.f_p),
+        force_aperiodic: sel(&|x| x.f_a),
+    };
+    let truth = PaSample {
+        position: truth.iter().map(|x| x.theta).collect(),
+        position_periodic: truth.iter().map(|x| x.theta_p).collect(),
+        position_aperiodic: truth.iter().map(|x| x.theta_a).collect(),
+        velocity: truth.iter().map(|x| x.v).collect(),
+        velocity_periodic: truth.iter().map(|x| x.v_p).collect(),
+        velocity_aperiodic: truth.iter().map(|x| x.v_a).collect(),
+        force: truth.iter().map(|x| x.f).collect(),
+        force_periodic: truth.iter().map(|x| x.f_p).collect(),
+        force_aperiodic: truth.iter().map(|x| x.f_a).collect(),
+    };
+    let task_units = task_units(setup, stages, &pa);
     let poses = with_poses.then(|| Poses {
         links: (0..setup.description.links.len())
             .map(|i| setup.twin.link_pose(i))
@@ -132,28 +148,8 @@ fn make_tick(
             torque: Values::from_slice(&st.torque),
             current: Values::from_slice(&st.current),
         },
-        pa: PaSample {
-            position: sel(&|x| x.theta),
-            position_periodic: sel(&|x| x.theta_p),
-            position_aperiodic: sel(&|x| x.theta_a),
-            velocity: sel(&|x| x.v),
-            velocity_periodic: sel(&|x| x.v_p),
-            velocity_aperiodic: sel(&|x| x.v_a),
-            force: sel(&|x| x.f),
-            force_periodic: sel(&|x| x.f_p),
-            force_aperiodic: sel(&|x| x.f_a),
-        },
-        truth: PaSample {
-            position: truth.iter().map(|x| x.theta).collect(),
-            position_periodic: truth.iter().map(|x| x.theta_p).collect(),
-            position_aperiodic: truth.iter().map(|x| x.theta_a).collect(),
-            velocity: truth.iter().map(|x| x.v).collect(),
-            velocity_periodic: truth.iter().map(|x| x.v_p).collect(),
-            velocity_aperiodic: truth.iter().map(|x| x.v_a).collect(),
-            force: truth.iter().map(|x| x.f).collect(),
-            force_periodic: truth.iter().map(|x| x.f_p).collect(),
-            force_aperiodic: truth.iter().map(|x| x.f_a).collect(),
-        },
+        pa,
+        truth,
         command: CommandSample {
             mode: first.mode.name(),
             position_periodic: cmd(&|c| c.theta_p),
@@ -164,9 +160,12 @@ fn make_tick(
             force_aperiodic: cmd(&|c| c.f_a),
             rho: first.rho,
         },
+        task_units,
         task: TaskSample {
-            tool_position: [tool.x, tool.y, tool.z],
-            tool_position_command: [tc.x, tc.y, tc.z],
+            tool_position: tool,
+            tool_position_command: tc,
+            tool_displacement: displacement(tool, &stages.tool_origin),
+            tool_displacement_command: displacement(tc, &stages.tool_start),
         },
         contact: ContactSample {
             wall_force: forces.wall_n,
@@ -176,5 +175,59 @@ fn make_tick(
             operator_at: forces.operator_at.map(|a| (a.point.coords.into(), a.link)),
         },
         poses,
+    }
+}
+
+/// `/pa` and `/command` in the scenario's task units (empty in joint units): the P/A sample
+/// seen at its whole posture θ and at its periodic posture θp (see
+/// [`crate::scenario::TaskSpace`]); the other joints at their measured angles.
+fn task_units(setup: &Setup, st: &Stages, pa: &PaSample) -> TaskUnitsSample {
+    if st.task_space.axes().is_empty() {
+        return TaskUnitsSample::default();
+    }
+    let measured: Values = st.ticks.iter().map(|x| x.theta).collect();
+    let view = |p: &PaSample| -> PaSample {
+        let posture = |theta: &[f64]| {
+            let mut q = measured.clone();
+            for (k, &j) in setup.controlled.iter().enumerate() {
+                q[j] = theta[k];
+            }
+            st.task_space.at(&setup.model, &setup.controlled, &q)
+        };
+        let (Some(whole), Some(periodic)) = (posture(&p.position), posture(&p.position_periodic))
+        else {
+            return PaSample::default();
+        };
+        let minus =
+            |a: &Values, b: &Values| -> Values { a.iter().zip(b).map(|(x, y)| x - y).collect() };
+        let position = Values::from_slice(&whole.displacement_mm);
+        let position_periodic = Values::from_slice(&periodic.displacement_mm);
+        let velocity: Values = whole.velocity(&p.velocity).collect();
+        let velocity_periodic: Values = periodic.velocity(&p.velocity_periodic).collect();
+        PaSample {
+            position_aperiodic: minus(&position, &position_periodic),
+            position,
+            position_periodic,
+            velocity_aperiodic: minus(&velocity, &velocity_periodic),
+            velocity,
+            velocity_periodic,
+            force: whole.force(&p.force).collect(),
+            force_periodic: periodic.force(&p.force_periodic).collect(),
+            force_aperiodic: whole.force(&p.force_aperiodic).collect(),
+        }
+    };
+    let cmd = |f: &dyn Fn(&Commands) -> f64| -> Values {
+        setup.commands.task_last().iter().map(f).collect()
+    };
+    TaskUnitsSample {
+        pa: view(pa),
+        command: TaskCommandSample {
+            position_periodic: cmd(&|c| c.theta_p),
+            position_aperiodic: cmd(&|c| c.theta_a),
+            velocity_periodic: cmd(&|c| c.v_p),
+            velocity_aperiodic: cmd(&|c| c.v_a),
+            force_periodic: cmd(&|c| c.f_p),
+            force_aperiodic: cmd(&|c| c.f_a),
+        },
     }
 }

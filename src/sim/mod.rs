@@ -180,6 +180,13 @@ fn run_info(setup: &Setup, st: &Stages) -> RunInfo {
         link_names,
         scene: emit::scene(setup),
         contact_links: setup.environment.contact_names().to_vec(),
+        task_axes: st.task_space.axes().iter().map(|a| a.to_string()).collect(),
+        arc_radius_m: match st.task_space {
+            crate::scenario::TaskSpace::Arc { radius_m, .. } => Some(radius_m),
+            _ => None,
+        },
+        has_operator: setup.environment.operator().is_some(),
+        has_wall: setup.environment.wall().is_some(),
     }
 }
 

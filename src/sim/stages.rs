@@ -35,7 +35,13 @@ pub(super) struct Stages {
     pub saturated_ticks: Vec<u64>,
     pub max_wall: f64,
     pub max_op: f64,
-    tool_start: nalgebra::Point3<f64>,
+    /// The commanded tool position at the start of the run (m, world).
+    pub tool_start: nalgebra::Point3<f64>,
+    /// The tool's true position at the start of the run (m, world), the origin of `/task`'s
+    /// `tool_displacement`.
+    pub tool_origin: nalgebra::Point3<f64>,
+    /// The units the scenario states its commands in, for the recording's `task_*` fields.
+    pub task_space: crate::scenario::TaskSpace,
     /// The contact forces of the last step.
     pub forces: ContactForces,
 }
@@ -134,6 +140,14 @@ impl Stages {
             max_wall: 0.0,
             max_op: 0.0,
             tool_start: setup.commands.tool_command(),
+            tool_origin: nalgebra::Point3::from(
+                setup
+                    .twin
+                    .frame_pose(setup.description.tool())
+                    .translation
+                    .vector,
+            ),
+            task_space: setup.commands.task_space(),
             forces: ContactForces::default(),
         }
     }

@@ -129,6 +129,17 @@ fn tick(i: u64, controlled: usize) -> Tick {
                 force_periodic: a(41, 1),
                 force_aperiodic: a(42, 1),
             },
+            truth: PaSample {
+                position: a(43, 1),
+                position_periodic: a(44, 1),
+                position_aperiodic: a(45, 1),
+                velocity: a(46, 1),
+                velocity_periodic: a(47, 1),
+                velocity_aperiodic: a(48, 1),
+                force: a(49, 1),
+                force_periodic: a(50, 1),
+                force_aperiodic: a(51, 1),
+            },
             command: TaskCommandSample {
                 position_periodic: a(52, 1),
                 position_aperiodic: Values::from_elem(0.0, 1),

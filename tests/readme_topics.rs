@@ -50,7 +50,10 @@ fn check<T: FieldDocs>(topic: &str, table: &BTreeMap<(String, String), String>) 
         let got = table
             .get(&key)
             .unwrap_or_else(|| panic!("README's topic table has no row for {topic} `{field}`"));
-        assert_eq!(got, unit, "{topic} `{field}`: README says {got}, schema {unit}");
+        assert_eq!(
+            got, unit,
+            "{topic} `{field}`: README says {got}, schema {unit}"
+        );
     }
 }
 

@@ -179,6 +179,17 @@ fn tick(i: u64, tf_every: u64) -> Tick {
                 force_periodic: arr(i, 47, 1),
                 force_aperiodic: arr(i, 48, 1),
             },
+            truth: PaSample {
+                position: arr(i, 50, 1),
+                position_periodic: arr(i, 51, 1),
+                position_aperiodic: arr(i, 52, 1),
+                velocity: arr(i, 53, 1),
+                velocity_periodic: arr(i, 54, 1),
+                velocity_aperiodic: arr(i, 55, 1),
+                force: arr(i, 56, 1),
+                force_periodic: arr(i, 57, 1),
+                force_aperiodic: arr(i, 58, 1),
+            },
             command: TaskCommandSample {
                 position_periodic: arr(i, 60, 1),
                 position_aperiodic: arr(i, 61, 1),
@@ -435,10 +446,12 @@ fn two_seconds_at_10_khz_read_back_with_the_mcap_crate() {
         assert_eq!(col.width, 1, "{field}");
         assert_eq!(col.values[1234], value(1234, 40 + signal, 0), "{field}");
     }
-    // /truth stays in joint units: no task axes, its task fields empty (read as 0).
     let truth = recording.table(topics::TRUTH).unwrap();
-    assert!(truth.labels.get("task_axis").is_none_or(|l| l.is_empty()));
-    assert_eq!(truth.column("task_position").unwrap().values[7], 0.0);
+    assert_eq!(truth.labels["task_axis"], ["arc"]);
+    assert_eq!(
+        truth.column("task_force_aperiodic").unwrap().values[7],
+        value(7, 58, 0)
+    );
     let command = recording.table(topics::COMMAND).unwrap();
     assert_eq!(command.labels["joint"], CONTROLLED);
     assert_eq!(command.labels["task_axis"], ["arc"]);

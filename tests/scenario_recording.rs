@@ -42,6 +42,11 @@ fn a_run_records_every_topic_of_the_contract() {
     let mut last = 0;
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
+        // pvaf has a wall and no operator: /tf has a "wall" frame and no "operator" frame.
+        if m.channel.topic == "/tf" {
+            let has = |name: &[u8]| m.data.windows(name.len()).any(|w| w == name);
+            assert!(has(b"wall") && !has(b"operator"), "/tf at {}", m.log_time);
+        }
         assert!(m.log_time >= last || m.channel.topic != "/pa");
         if m.channel.topic == "/pa" {
             last = m.log_time;

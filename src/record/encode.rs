@@ -113,9 +113,9 @@ impl TickEncoder {
                 task_axis: cfg.task_axes.clone(),
                 ..Pa::default()
             },
-            // `/truth` stays in joint units: no task axes.
             truth_msg: Pa {
                 joint: cfg.controlled_joints.clone(),
+                task_axis: cfg.task_axes.clone(),
                 ..Pa::default()
             },
             command_msg: Command {
@@ -182,7 +182,7 @@ impl TickEncoder {
         result?;
 
         let mut truth = std::mem::take(&mut self.truth_msg);
-        refill_pa(&mut truth, &tick.truth, &PaSample::default());
+        refill_pa(&mut truth, &tick.truth, &tick.task_units.truth);
         let result = self.write_msg(TRUTH, t, &truth, out);
         self.truth_msg = truth;
         result?;

@@ -334,6 +334,7 @@ impl Recorder {
             .map(|(t, f, len)| (t, f, len, controlled));
         let per_axis = pa_widths("task_units.pa", &u.pa)
             .into_iter()
+            .chain(pa_widths("task_units.truth", &u.truth))
             .map(|(t, f, len)| (t, f, len, task_axes))
             .chain(task_command);
         for (topic, field, len, want) in per_joint.chain(per_axis) {

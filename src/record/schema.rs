@@ -57,8 +57,8 @@ impl FieldDocs for Joints {
     ];
 }
 
-/// `/pa` (and `/truth`): periodic/aperiodic split per controlled joint, in joint space, and
-/// (`/pa` only) in the scenario's task units.
+/// `/pa` (and `/truth`): periodic/aperiodic split per controlled joint, in joint space and in
+/// the scenario's task units.
 #[derive(Debug, Clone, Default, PartialEq, Encode)]
 pub struct Pa {
     pub joint: Vec<String>,
@@ -103,7 +103,7 @@ impl FieldDocs for Pa {
         ("force_aperiodic", "N m; aperiodic part"),
         (
             "task_axis",
-            "-; the scenario's task axes: [arc] or [x, y, z]; empty when it commands in joint units, and in /truth",
+            "-; the scenario's task axes: [arc] or [x, y, z]; empty when it commands in joint units",
         ),
         (
             "task_position",

@@ -68,13 +68,14 @@ pub struct TaskCommandSample {
 }
 
 /// The P/A signals and commands in the scenario's task units (mm, mm/s, N; see
-/// [`crate::scenario::TaskSpace`]): the `task_*` fields of `/pa` and `/command`. Empty in a
-/// scenario that states its commands in joint units. (`/truth` stays in joint units: a view of
-/// it would cost as much again per tick and per byte.)
+/// [`crate::scenario::TaskSpace`]): the `task_*` fields of `/pa`, `/truth` and `/command`.
+/// Empty in a scenario that states its commands in joint units.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct TaskUnitsSample {
     /// `/pa` in task units (positions mm, velocities mm/s, forces N).
     pub pa: PaSample,
+    /// `/truth` in task units (the true P/A signals seen at the true postures).
+    pub truth: PaSample,
     /// `/command` in task units.
     pub command: TaskCommandSample,
 }
@@ -121,7 +122,7 @@ pub struct Tick {
     /// separated by a PASF outside the loop, sampled at the instant the controller sensed.
     pub truth: PaSample,
     pub command: CommandSample,
-    /// `/pa` and `/command` in the scenario's task units.
+    /// `/pa`, `/truth` and `/command` in the scenario's task units.
     pub task_units: TaskUnitsSample,
     pub task: TaskSample,
     pub contact: ContactSample,

@@ -12,9 +12,9 @@
 //!   their difference. Velocities are J v at the same postures (J the linear Jacobian over the
 //!   controlled joints), forces (Jᵀ)⁺ τ: the periodic ones at θp, the others at θ.
 
-use nalgebra::{DMatrix, Point3};
+use nalgebra::{DMatrix, Matrix3xX, Point3};
 
-use crate::robot::model::NominalModel;
+use crate::robot::model::{MAX_DOF, NominalModel};
 
 /// The units a scenario's commands are stated in.
 #[derive(Debug, Clone, PartialEq)]
@@ -49,81 +49,113 @@ impl TaskSpace {
     /// maps of rates and torques at that posture, for the joints `controlled`. `None` in joint
     /// units.
     pub fn at(&self, model: &NominalModel, controlled: &[usize], q: &[f64]) -> Option<TaskMap> {
+        let n = controlled.len().min(MAX_DOF);
+        let mut map = TaskMap {
+            axes: self.axes().len(),
+            joints: n,
+            ..TaskMap::default()
+        };
         match self {
-            TaskSpace::Joint => None,
+            TaskSpace::Joint => return None,
             TaskSpace::Arc {
                 radius_m,
                 theta0_rad,
-            } => Some(TaskMap {
-                displacement_mm: vec![1e3 * radius_m * (q[controlled[0]] - theta0_rad)],
-                jacobian: DMatrix::from_element(1, 1, *radius_m),
-                force: DMatrix::from_element(1, 1, 1.0 / radius_m),
-            }),
+            } => {
+                map.displacement_mm[0] = 1e3 * radius_m * (q[controlled[0]] - theta0_rad);
+                map.jacobian[0][0] = *radius_m;
+                map.force[0][0] = 1.0 / radius_m;
+            }
             TaskSpace::Tool { p0 } => {
                 let (pose, full) = model.tool_pose_and_jacobian(q);
                 let d = (pose.translation.vector - p0.coords) * 1e3;
-                let jacobian =
-                    DMatrix::from_fn(3, controlled.len(), |r, c| full[(r, controlled[c])]);
-                let force = force_map(&jacobian);
-                Some(TaskMap {
-                    displacement_mm: vec![d.x, d.y, d.z],
-                    jacobian,
-                    force,
-                })
+                map.displacement_mm = [d.x, d.y, d.z];
+                let j = Matrix3xX::from_fn(n, |r, c| full[(r, controlled[c])]);
+                for r in 0..3 {
+                    for c in 0..n {
+                        map.jacobian[r][c] = j[(r, c)];
+                    }
+                }
+                let f = force_map(&j);
+                for r in 0..3 {
+                    for c in 0..n {
+                        map.force[r][c] = f[(r, c)];
+                    }
+                }
             }
         }
+        Some(map)
     }
 }
 
-/// The task view at one posture.
-#[derive(Debug, Clone, PartialEq)]
+/// The task view at one posture: the tool's displacement and the linear maps there. Plain
+/// arrays: building one allocates nothing beyond the kinematics.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TaskMap {
+    axes: usize,
+    joints: usize,
     /// The tool's displacement from the initial posture along each task axis (mm).
-    pub displacement_mm: Vec<f64>,
+    displacement_mm: [f64; 3],
     /// Metres per radian (axes x controlled joints).
-    jacobian: DMatrix<f64>,
+    jacobian: [[f64; MAX_DOF]; 3],
     /// Newtons per newton metre (axes x controlled joints).
-    force: DMatrix<f64>,
+    force: [[f64; MAX_DOF]; 3],
 }
 
 impl TaskMap {
     /// Number of task axes.
     pub fn axes(&self) -> usize {
-        self.jacobian.nrows()
+        self.axes
+    }
+
+    /// The tool's displacement from the initial posture along each task axis (mm).
+    pub fn displacement_mm(&self) -> &[f64] {
+        &self.displacement_mm[..self.axes]
+    }
+
+    /// The displacement (mm) at this posture shifted by `dtheta` (rad, controlled joints), to
+    /// first order: d + 1000 J Δθ. The neglected term is quadratic: about a micrometre at
+    /// 1 mrad per joint for this arm (the twin's true angles beside the encoder's differ by
+    /// less).
+    pub fn shifted_mm<'a>(&'a self, dtheta: &'a [f64]) -> impl Iterator<Item = f64> + 'a {
+        (0..self.axes)
+            .map(move |r| self.displacement_mm[r] + self.row(&self.jacobian[r], 1e3, dtheta))
     }
 
     /// Velocity (mm/s) of joint rates `v` (rad/s, controlled joints) at this posture.
     pub fn velocity<'a>(&'a self, v: &'a [f64]) -> impl Iterator<Item = f64> + 'a {
-        apply(&self.jacobian, 1e3, v)
+        (0..self.axes).map(move |r| self.row(&self.jacobian[r], 1e3, v))
     }
 
     /// Force (N) of joint torques `tau` (N m, controlled joints) at this posture.
     pub fn force<'a>(&'a self, tau: &'a [f64]) -> impl Iterator<Item = f64> + 'a {
-        apply(&self.force, 1.0, tau)
+        (0..self.axes).map(move |r| self.row(&self.force[r], 1.0, tau))
+    }
+
+    fn row(&self, m: &[f64; MAX_DOF], scale: f64, x: &[f64]) -> f64 {
+        scale
+            * m[..self.joints]
+                .iter()
+                .zip(x)
+                .map(|(a, b)| a * b)
+                .sum::<f64>()
     }
 }
 
 /// (Jᵀ)⁺ = (J Jᵀ)⁻¹ J (3 x controlled): the smallest force whose joint torques best match τ.
-/// The normal equations in fixed size when J has full row rank (three or more joints away from
-/// a singularity), the SVD otherwise.
-fn force_map(jacobian: &DMatrix<f64>) -> DMatrix<f64> {
-    let j = jacobian.fixed_rows::<3>(0);
-    let normal = j * j.transpose();
-    if let Some(chol) = normal.cholesky() {
-        let m = chol.solve(&j.clone_owned());
+/// The normal equations when J has full row rank (three or more joints away from a
+/// singularity), the SVD otherwise.
+fn force_map(j: &Matrix3xX<f64>) -> Matrix3xX<f64> {
+    if let Some(chol) = (j * j.transpose()).cholesky() {
+        let m = chol.solve(j);
         if m.iter().all(|x| x.is_finite()) {
-            return DMatrix::from_iterator(3, jacobian.ncols(), m.iter().copied());
+            return m;
         }
     }
-    jacobian
-        .transpose()
-        .pseudo_inverse(1e-9)
-        .unwrap_or_else(|_| DMatrix::zeros(3, jacobian.ncols()))
-}
-
-/// `scale · m x`, row by row.
-fn apply<'a>(m: &'a DMatrix<f64>, scale: f64, x: &'a [f64]) -> impl Iterator<Item = f64> + 'a {
-    (0..m.nrows()).map(move |r| scale * (0..m.ncols()).map(|c| m[(r, c)] * x[c]).sum::<f64>())
+    let jt = DMatrix::from_fn(j.ncols(), 3, |r, c| j[(c, r)]);
+    match jt.pseudo_inverse(1e-9) {
+        Ok(p) => Matrix3xX::from_fn(j.ncols(), |r, c| p[(r, c)]),
+        Err(_) => Matrix3xX::zeros(j.ncols()),
+    }
 }
 
 #[cfg(test)]
@@ -149,7 +181,7 @@ mod tests {
         let map = space
             .at(&model(), &[0], &[0.125, 0.0, 0.0, 0.0, 0.0, 0.0])
             .unwrap();
-        assert!((map.displacement_mm[0] - 10.0).abs() < 1e-12, "{map:?}");
+        assert!((map.displacement_mm()[0] - 10.0).abs() < 1e-12, "{map:?}");
         assert!((map.velocity(&[0.5]).next().unwrap() - 200.0).abs() < 1e-12);
         assert!((map.force(&[1.6]).next().unwrap() - 4.0).abs() < 1e-12);
     }
@@ -168,7 +200,10 @@ mod tests {
         assert_eq!(map.axes(), 3);
         let exact = (m.tool_position(&q) - m.tool_position(&q0)) * 1e3;
         for a in 0..3 {
-            assert!((map.displacement_mm[a] - exact[a]).abs() < 1e-9, "{map:?}");
+            assert!(
+                (map.displacement_mm()[a] - exact[a]).abs() < 1e-9,
+                "{map:?}"
+            );
         }
         // Velocity: the tool moves J v, which a small step of the kinematics confirms.
         let v = [0.3, -0.2, 0.5];
@@ -190,6 +225,29 @@ mod tests {
         for a in 0..3 {
             assert!((back[a] - f[a]).abs() < 1e-9, "{back:?}");
         }
+    }
+
+    #[test]
+    fn a_small_shift_is_first_order() {
+        let m = model();
+        let q0 = vec![0.0, 0.3, -0.4, 0.0, 0.5, 0.0];
+        let space = TaskSpace::Tool {
+            p0: m.tool_position(&q0),
+        };
+        let q = vec![0.2, 0.5, -0.1, 0.0, 0.5, 0.0];
+        let map = space.at(&m, &[0, 1, 2], &q).unwrap();
+        let d = [1e-3, -1e-3, 1e-3];
+        let q2: Vec<f64> = (0..6)
+            .map(|j| q[j] + d.get(j).copied().unwrap_or(0.0))
+            .collect();
+        let exact = (m.tool_position(&q2) - m.tool_position(&q0)) * 1e3;
+        let first: Vec<f64> = map.shifted_mm(&d).collect();
+        for a in 0..3 {
+            // Within 2 µm (the quadratic term), where the unshifted one is off by up to 0.5 mm.
+            assert!((first[a] - exact[a]).abs() < 2e-3, "{first:?} vs {exact:?}");
+        }
+        let unshifted = map.displacement_mm();
+        assert!((0..3).any(|a| (unshifted[a] - exact[a]).abs() > 0.1));
     }
 
     #[test]

@@ -123,7 +123,7 @@ fn make_tick(setup: &Setup, stages: &Stages, with_poses: bool) -> Tick {
         force_periodic: truth.iter().map(|x| x.f_p).collect(),
         force_aperiodic: truth.iter().map(|x| x.f_a).collect(),
     };
-    let task_units = task_units(setup, stages, &pa);
+    let task_units = task_units(setup, stages, &pa, &truth);
     let poses = with_poses.then(|| Poses {
         links: (0..setup.description.links.len())
             .map(|i| setup.twin.link_pose(i))
@@ -178,30 +178,29 @@ fn make_tick(setup: &Setup, stages: &Stages, with_poses: bool) -> Tick {
     }
 }
 
-/// `/pa` and `/command` in the scenario's task units (empty in joint units): the P/A sample
+/// `/pa`, `/truth` and `/command` in the scenario's task units (empty in joint units): `/pa`
 /// seen at its whole posture θ and at its periodic posture θp (see
-/// [`crate::scenario::TaskSpace`]); the other joints at their measured angles.
-fn task_units(setup: &Setup, st: &Stages, pa: &PaSample) -> TaskUnitsSample {
+/// [`crate::scenario::TaskSpace`]), the other joints at their measured angles; `/truth` through
+/// the same two maps, its displacements shifted to the true angles to first order (the true
+/// and the encoder's angles differ by quantization and gear deflection, milliradians at most).
+fn task_units(setup: &Setup, st: &Stages, pa: &PaSample, truth: &PaSample) -> TaskUnitsSample {
     if st.task_space.axes().is_empty() {
         return TaskUnitsSample::default();
     }
     let measured: Values = st.ticks.iter().map(|x| x.theta).collect();
-    let view = |p: &PaSample| -> PaSample {
-        let posture = |theta: &[f64]| {
-            let mut q = measured.clone();
-            for (k, &j) in setup.controlled.iter().enumerate() {
-                q[j] = theta[k];
-            }
-            st.task_space.at(&setup.model, &setup.controlled, &q)
-        };
-        let (Some(whole), Some(periodic)) = (posture(&p.position), posture(&p.position_periodic))
-        else {
-            return PaSample::default();
-        };
-        let minus =
-            |a: &Values, b: &Values| -> Values { a.iter().zip(b).map(|(x, y)| x - y).collect() };
-        let position = Values::from_slice(&whole.displacement_mm);
-        let position_periodic = Values::from_slice(&periodic.displacement_mm);
+    let posture = |theta: &[f64]| {
+        let mut q = measured.clone();
+        for (k, &j) in setup.controlled.iter().enumerate() {
+            q[j] = theta[k];
+        }
+        st.task_space.at(&setup.model, &setup.controlled, &q)
+    };
+    let (Some(whole), Some(periodic)) = (posture(&pa.position), posture(&pa.position_periodic))
+    else {
+        return TaskUnitsSample::default();
+    };
+    let minus = |a: &[f64], b: &[f64]| -> Values { a.iter().zip(b).map(|(x, y)| x - y).collect() };
+    let view = |p: &PaSample, position: Values, position_periodic: Values| -> PaSample {
         let velocity: Values = whole.velocity(&p.velocity).collect();
         let velocity_periodic: Values = periodic.velocity(&p.velocity_periodic).collect();
         PaSample {
@@ -216,11 +215,29 @@ fn task_units(setup: &Setup, st: &Stages, pa: &PaSample) -> TaskUnitsSample {
             force_aperiodic: whole.force(&p.force_aperiodic).collect(),
         }
     };
+    let pa_view = view(
+        pa,
+        Values::from_slice(whole.displacement_mm()),
+        Values::from_slice(periodic.displacement_mm()),
+    );
+    // Without a truth observer the truth is empty: nothing to view.
+    let truth_view = if truth.position.len() == pa.position.len() {
+        let d = minus(&truth.position, &pa.position);
+        let dp = minus(&truth.position_periodic, &pa.position_periodic);
+        view(
+            truth,
+            whole.shifted_mm(&d).collect(),
+            periodic.shifted_mm(&dp).collect(),
+        )
+    } else {
+        PaSample::default()
+    };
     let cmd = |f: &dyn Fn(&Commands) -> f64| -> Values {
         setup.commands.task_last().iter().map(f).collect()
     };
     TaskUnitsSample {
-        pa: view(pa),
+        pa: pa_view,
+        truth: truth_view,
         command: TaskCommandSample {
             position_periodic: cmd(&|c| c.theta_p),
             position_aperiodic: cmd(&|c| c.theta_a),

@@ -57,12 +57,18 @@ fn wait_for(port: u16) {
     }
 }
 
+/// The layouts that ship in `foxglove/`.
+const LAYOUTS: [&str; 2] = ["patwin-layout.json", "patwin-layout-joint.json"];
+
 fn client(port: u16, seconds: f64, out: &Path) -> Value {
+    let layouts = Path::new(env!("CARGO_MANIFEST_DIR")).join("foxglove");
     let st = Command::new("node")
         .arg(live_dir().join("client.mjs"))
         .arg(format!("ws://127.0.0.1:{port}"))
         .arg(out)
         .arg(seconds.to_string())
+        .arg("--layout")
+        .args(LAYOUTS.map(|l| layouts.join(l)))
         .status()
         .expect("node runs the client");
     assert!(st.success(), "the client failed");
@@ -185,6 +191,29 @@ fn a_real_client_sees_the_recordings_values_at_the_rates_asked_for() {
     let span_s = (tf[tf.len() - 1] - tf[0]) as f64 * 1e-9;
     let rate = (tf.len() - 1) as f64 / span_s;
     assert!((55.0..=65.0).contains(&rate), "/tf at {rate:.1} Hz");
+    // The shipped layouts work live: every message path of their plots reads a number (the
+    // mode a string) from what the server sent, and every topic their 3D panel draws came
+    // (the URDF, /tf, and the /scene that a late subscriber gets again).
+    let paths = doc["layout"]["paths"].as_object().unwrap();
+    assert!(paths.len() >= 20, "{paths:?}");
+    for (path, value) in paths {
+        let ok = if path.ends_with(".mode") {
+            value.as_str().is_some_and(|m| !m.is_empty())
+        } else {
+            value.as_f64().is_some_and(f64::is_finite)
+        };
+        assert!(ok, "layout path {path} reads {value} live");
+    }
+    for topic in ["/robot_description", "/tf", "/scene"] {
+        let n = doc["layout"]["topics"][topic].as_u64().unwrap_or(0);
+        assert!(n >= 1, "layout topic {topic}: {n} messages");
+    }
+    // The task-unit layout plots pvaf in mm: the periodic position command is 50 [1 - cos(πt)].
+    let cmd = paths["/command.task_position_periodic[0]"]
+        .as_f64()
+        .unwrap();
+    assert!((0.0..=100.0).contains(&cmd), "{cmd}");
+
     // Real time by default: the client, connected for 2 s of wall clock, saw about 2 s.
     let live = series(&doc, "/joints", "position");
     let seen_s = (live[live.len() - 1].0 - live[0].0) as f64 * 1e-9;

@@ -723,3 +723,46 @@ fn recorders_in_parallel_write_independent_files() {
         assert_eq!(summarize(&path).unwrap().count(topics::PA), 1_000 * (k + 1));
     }
 }
+
+/// Every field of the custom schemas stored in a recording carries a comment that starts with
+/// its unit, so a Foxglove user (or any protobuf tool) reading the file knows what the numbers
+/// are.
+#[test]
+fn the_stored_schemas_name_each_fields_unit() {
+    use prost::Message;
+    let cfg = config("units", 16);
+    let path = cfg.path.clone();
+    let mut rec = Recorder::start(cfg).unwrap();
+    rec.push(tick(0, 1)).unwrap();
+    rec.finish().unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let units = ["-", "rad", "rad/s", "N m", "A", "mm", "mm/s", "N", "m"];
+    let mut checked = 0;
+    for schema in summary.schemas.values() {
+        if !schema.name.starts_with("patwin.") {
+            continue;
+        }
+        let set = foxglove::prost_types::FileDescriptorSet::decode(&schema.data[..]).unwrap();
+        let file = &set.file[0];
+        let message = &file.message_type[0];
+        let locations = &file.source_code_info.as_ref().unwrap().location;
+        for (i, field) in message.field.iter().enumerate() {
+            let comment = locations
+                .iter()
+                .find(|l| l.path == [4, 0, 2, i as i32])
+                .and_then(|l| l.trailing_comments.as_deref())
+                .unwrap_or_else(|| panic!("{}.{} has no comment", schema.name, field.name()));
+            let unit = comment.trim().split(';').next().unwrap();
+            assert!(
+                units.contains(&unit),
+                "{}.{}: comment {comment:?} does not start with a unit",
+                schema.name,
+                field.name()
+            );
+            checked += 1;
+        }
+    }
+    // Joints 6, Pa 20 (/pa and /truth share it), Command 16, Task 5, Contact 7.
+    assert_eq!(checked, 6 + 20 + 16 + 5 + 7);
+}

@@ -1,13 +1,16 @@
 // A real Foxglove WebSocket client (@foxglove/ws-protocol over ws) for tests/live_client.rs
 // and benches/live.rs.
 //
-//   node client.mjs URL OUT.json SECONDS [--stall]
+//   node client.mjs URL OUT.json SECONDS [--stall | --layout LAYOUT.json ...]
 //
 // Subscribes to /joints, /pa, /tf and /robot_description, decodes every message with the
 // protobuf schema the server advertised (protobufjs' descriptor extension) and writes, after
 // SECONDS, one JSON document: the server info, and per topic the log times (ns, as strings) and
 // the decoded messages. With --stall it subscribes and then stops reading the socket: a client
-// that has gone away without closing.
+// that has gone away without closing. With --layout it also subscribes to every topic the
+// Foxglove layouts name, as Foxglove's panels would, and reports under `layout` what each of
+// their message paths (`/pa.task_position[0]`) reads from the last message of its topic, and
+// how many messages each topic the 3D panel draws brought.
 import { createRequire } from "node:module";
 import { writeFileSync } from "node:fs";
 import WebSocket from "ws";
@@ -17,9 +20,29 @@ const { FoxgloveClient } = require("@foxglove/ws-protocol");
 const protobuf = require("protobufjs");
 const descriptor = require("protobufjs/ext/descriptor");
 
-const [url, out, seconds, mode] = process.argv.slice(2);
+import { readFileSync } from "node:fs";
+
+const [url, out, seconds, mode, ...layoutFiles] = process.argv.slice(2);
 const stall = mode === "--stall";
 const wanted = ["/joints", "/pa", "/tf", "/robot_description"];
+// The layouts' message paths (plots, raw messages) and the topics their 3D panels draw.
+const layoutPaths = new Set();
+const layoutTopics = new Set();
+if (mode === "--layout") {
+  for (const file of layoutFiles) {
+    const layout = JSON.parse(readFileSync(file, "utf8"));
+    for (const config of Object.values(layout.configById)) {
+      for (const p of config.paths ?? []) layoutPaths.add(p.value);
+      if (config.topicPath) layoutPaths.add(config.topicPath);
+      for (const t of Object.keys(config.topics ?? {})) layoutTopics.add(t);
+      for (const layer of Object.values(config.layers ?? {})) {
+        if (layer.topic) layoutTopics.add(layer.topic);
+      }
+    }
+  }
+  for (const p of layoutPaths) layoutTopics.add(p.split(".")[0]);
+  for (const t of layoutTopics) if (!wanted.includes(t)) wanted.push(t);
+}
 // The Foxglove SDK's server speaks the protocol as "foxglove.sdk.v1" (what the Foxglove app asks
 // for); its messages are those of ws-protocol's "foxglove.websocket.v1".
 const ws = new WebSocket(url, ["foxglove.sdk.v1"]);
@@ -65,7 +88,24 @@ client.on("message", ({ subscriptionId, timestamp, data }) => {
   const buf = Buffer.from(data.buffer, data.byteOffset, data.byteLength);
   received[topic].push({ t: timestamp.toString(), msg: decoders.get(subscriptionId)(buf) });
 });
+// A message path's value in a decoded message: `/topic.field[index].field...`.
+function resolve(path) {
+  const [topic, ...rest] = path.split(".");
+  const msgs = received[topic] ?? [];
+  let v = msgs.length ? msgs[msgs.length - 1].msg : undefined;
+  for (const part of rest.join(".").split(".")) {
+    const m = part.match(/^(\w+)((?:\[\d+\])*)$/);
+    if (!m || v === undefined) return undefined;
+    v = v[m[1]];
+    for (const idx of m[2].matchAll(/\[(\d+)\]/g)) v = v?.[Number(idx[1])];
+  }
+  return v;
+}
 setTimeout(() => {
-  writeFileSync(out, JSON.stringify({ serverInfo, received }));
+  const layout = {
+    paths: Object.fromEntries([...layoutPaths].map((p) => [p, resolve(p) ?? null])),
+    topics: Object.fromEntries([...layoutTopics].map((t) => [t, (received[t] ?? []).length])),
+  };
+  writeFileSync(out, JSON.stringify({ serverInfo, received, layout }));
   process.exit(0);
 }, Number(seconds) * 1000);

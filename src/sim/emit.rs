@@ -1,14 +1,14 @@
 //! The emit stage: the [`Tick`] a sink receives, built from the twin's truth, the controller's
 //! signals and the contact forces of one tick, and the `/scene` of a run.
 
-use crate::control::{Commands, JointTick};
+use crate::control::Commands;
 use crate::record::tick::{
     CommandSample, ContactSample, JointsSample, PaSample, Poses, SceneEntity, SceneShape,
     TaskCommandSample, TaskSample, TaskUnitsSample, Tick, Values,
 };
 use crate::scenario::Setup;
-use crate::sim::TickSink;
 use crate::sim::stages::Stages;
+use crate::sim::{Signals, TickSink};
 
 /// Emit: the tick to every sink that wants it (a copy to each but the last, which takes it),
 /// built only when one does (the live view wants about one tick in ten, a sweep case none).
@@ -87,10 +87,6 @@ fn make_tick(setup: &Setup, stages: &Stages, with_poses: bool) -> Tick {
     let cmds = setup.commands.last();
     let forces = &stages.forces;
     let st = setup.twin.state();
-    let sel = |f: &dyn Fn(&JointTick) -> f64| -> Values {
-        setup.controlled.iter().map(|&j| f(&ticks[j])).collect()
-    };
-    let cmd = |f: &dyn Fn(&Commands) -> f64| -> Values { cmds.iter().map(f).collect() };
     let first = ticks[setup.controlled[0]];
     let tool = setup
         .twin
@@ -101,28 +97,13 @@ fn make_tick(setup: &Setup, stages: &Stages, with_poses: bool) -> Tick {
     let displacement =
         |p: [f64; 3], origin: &nalgebra::Point3<f64>| [0, 1, 2].map(|a| (p[a] - origin[a]) * 1e3);
     let (tool, tc) = ([tool.x, tool.y, tool.z], [tc.x, tc.y, tc.z]);
-    let pa = PaSample {
-        position: sel(&|x| x.theta),
-        position_periodic: sel(&|x| x.theta_p),
-        position_aperiodic: sel(&|x| x.theta_a),
-        velocity: sel(&|x| x.v),
-        velocity_periodic: sel(&|x| x.v_p),
-        velocity_aperiodic: sel(&|x| x.v_a),
-        force: sel(&|x| x.f),
-        force_periodic: sel(&|x| x.f_p),
-        force_aperiodic: sel(&|x| x.f_a),
-    };
-    let truth = PaSample {
-        position: truth.iter().map(|x| x.theta).collect(),
-        position_periodic: truth.iter().map(|x| x.theta_p).collect(),
-        position_aperiodic: truth.iter().map(|x| x.theta_a).collect(),
-        velocity: truth.iter().map(|x| x.v).collect(),
-        velocity_periodic: truth.iter().map(|x| x.v_p).collect(),
-        velocity_aperiodic: truth.iter().map(|x| x.v_a).collect(),
-        force: truth.iter().map(|x| x.f).collect(),
-        force_periodic: truth.iter().map(|x| x.f_p).collect(),
-        force_aperiodic: truth.iter().map(|x| x.f_a).collect(),
-    };
+    let estimates: smallvec::SmallVec<[Signals; 8]> = setup
+        .controlled
+        .iter()
+        .map(|&j| Signals::from(&ticks[j]))
+        .collect();
+    let pa = pa_sample(&estimates);
+    let truth = pa_sample(truth);
     let task_units = task_units(setup, stages, &pa, &truth);
     let poses = with_poses.then(|| Poses {
         links: (0..setup.description.links.len())
@@ -150,15 +131,18 @@ fn make_tick(setup: &Setup, stages: &Stages, with_poses: bool) -> Tick {
         },
         pa,
         truth,
-        command: CommandSample {
-            mode: first.mode.name(),
-            position_periodic: cmd(&|c| c.theta_p),
-            position_aperiodic: cmd(&|c| c.theta_a),
-            velocity_periodic: cmd(&|c| c.v_p),
-            velocity_aperiodic: cmd(&|c| c.v_a),
-            force_periodic: cmd(&|c| c.f_p),
-            force_aperiodic: cmd(&|c| c.f_a),
-            rho: first.rho,
+        command: {
+            let v = command_values(cmds);
+            CommandSample {
+                mode: first.mode.name(),
+                position_periodic: v.position_periodic,
+                position_aperiodic: v.position_aperiodic,
+                velocity_periodic: v.velocity_periodic,
+                velocity_aperiodic: v.velocity_aperiodic,
+                force_periodic: v.force_periodic,
+                force_aperiodic: v.force_aperiodic,
+                rho: first.rho,
+            }
         },
         task_units,
         task: TaskSample {
@@ -232,19 +216,38 @@ fn task_units(setup: &Setup, st: &Stages, pa: &PaSample, truth: &PaSample) -> Ta
     } else {
         PaSample::default()
     };
-    let cmd = |f: &dyn Fn(&Commands) -> f64| -> Values {
-        setup.commands.task_last().iter().map(f).collect()
-    };
     TaskUnitsSample {
         pa: pa_view,
         truth: truth_view,
-        command: TaskCommandSample {
-            position_periodic: cmd(&|c| c.theta_p),
-            position_aperiodic: cmd(&|c| c.theta_a),
-            velocity_periodic: cmd(&|c| c.v_p),
-            velocity_aperiodic: cmd(&|c| c.v_a),
-            force_periodic: cmd(&|c| c.f_p),
-            force_aperiodic: cmd(&|c| c.f_a),
-        },
+        command: command_values(setup.commands.task_last()),
+    }
+}
+
+/// A P/A sample of per-joint signals (the controller's estimates, or the truth).
+fn pa_sample(signals: &[Signals]) -> PaSample {
+    let get = |f: fn(&Signals) -> f64| -> Values { signals.iter().map(f).collect() };
+    PaSample {
+        position: get(|x| x.theta),
+        position_periodic: get(|x| x.theta_p),
+        position_aperiodic: get(|x| x.theta_a),
+        velocity: get(|x| x.v),
+        velocity_periodic: get(|x| x.v_p),
+        velocity_aperiodic: get(|x| x.v_a),
+        force: get(|x| x.f),
+        force_periodic: get(|x| x.f_p),
+        force_aperiodic: get(|x| x.f_a),
+    }
+}
+
+/// The six command channels, one value per joint (or task axis) of `cmds`.
+fn command_values(cmds: &[Commands]) -> TaskCommandSample {
+    let cmd = |f: &dyn Fn(&Commands) -> f64| -> Values { cmds.iter().map(f).collect() };
+    TaskCommandSample {
+        position_periodic: cmd(&|c| c.theta_p),
+        position_aperiodic: cmd(&|c| c.theta_a),
+        velocity_periodic: cmd(&|c| c.v_p),
+        velocity_aperiodic: cmd(&|c| c.v_a),
+        force_periodic: cmd(&|c| c.f_p),
+        force_aperiodic: cmd(&|c| c.f_a),
     }
 }

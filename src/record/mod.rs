@@ -22,7 +22,6 @@ pub mod encode;
 pub mod read;
 pub mod schema;
 pub mod tick;
-mod wire;
 mod writer;
 
 use std::path::{Path, PathBuf};

@@ -2,9 +2,10 @@
 //! custom per-tick topics decoded into columns ([`read_recording`], [`read_series`]) for tests
 //! and for `patwin plot`.
 //!
-//! Decoding is by field name through the protobuf schema stored in the file (see [`super::wire`]),
-//! streaming the file once: memory is what the columns need (8 bytes per number), and a minute
-//! of a six-joint run (hundreds of MB, tens of millions of numbers) loads in seconds.
+//! Decoding is by field name through the protobuf schema stored in the file (a
+//! `FileDescriptorSet`, read with `prost-reflect`), streaming the file once: memory is what the
+//! columns need (8 bytes per number), and a minute of a six-joint run (hundreds of MB, tens of
+//! millions of numbers) loads in seconds.
 //!
 //! Every failure is an `Err` naming the file (not an MCAP file, truncated, not finalized, no such
 //! topic or field, malformed message), never a panic.
@@ -19,11 +20,13 @@ use mcap::sans_io::{
     LinearReadEvent, LinearReader, LinearReaderOptions, SummaryReadEvent, SummaryReader,
     SummaryReaderOptions,
 };
+use prost_reflect::{
+    DescriptorPool, DynamicMessage, FieldDescriptor, Kind, MessageDescriptor, Value,
+};
 
 use super::RecordError;
 use super::schema::{ROBOT_DESCRIPTION_SCHEMA, decode_ros1_string};
 use super::topics;
-use super::wire::{Kind, MessageDesc, Wire, find_message, read_varint};
 
 /// One topic of a [`RecordingSummary`].
 #[derive(Debug, Clone, PartialEq)]
@@ -454,73 +457,95 @@ impl Recording {
     }
 }
 
+/// Where a field of the schema goes in the [`Table`].
 #[derive(Debug, Clone, Copy)]
-enum Slot {
+enum Target {
+    /// A numeric field (double, float, the integer kinds, bool, enum), repeated or not.
     Numbers(usize),
+    /// A single string field.
     Text(usize),
+    /// A repeated string field (taken from the first message).
     Labels(usize),
-    Skip,
 }
 
 /// A numeric field being decoded.
 struct NumberColumn {
     name: String,
     column: Column,
-    kind: Kind,
-    repeated: bool,
     /// Width fixed by the first message.
     width_known: bool,
-    /// Values seen in the current message.
-    count: usize,
 }
 
 /// Decodes one topic's messages into a [`Table`].
 struct TableBuilder {
     table: Table,
-    /// By field number.
-    slots: Vec<Slot>,
+    desc: MessageDescriptor,
+    /// The fields that become columns (bytes, message and map fields do not), looked up once.
+    fields: Vec<(FieldDescriptor, Target)>,
     numbers: Vec<NumberColumn>,
-    texts: Vec<(String, TextColumn, bool)>,
+    texts: Vec<(String, TextColumn)>,
     labels: Vec<(String, Vec<String>)>,
     /// Expected message count (from the summary), to size the columns once.
     expected: usize,
 }
 
+fn is_numeric(kind: &Kind) -> bool {
+    !matches!(kind, Kind::String | Kind::Bytes | Kind::Message(_))
+}
+
+/// A numeric [`Value`] as `f64` (bools as 0/1, enums by number); `None` for other values.
+fn number(value: &Value) -> Option<f64> {
+    Some(match *value {
+        Value::F64(v) => v,
+        Value::F32(v) => f64::from(v),
+        Value::I32(v) => f64::from(v),
+        Value::I64(v) => v as f64,
+        Value::U32(v) => f64::from(v),
+        Value::U64(v) => v as f64,
+        Value::Bool(v) => f64::from(u8::from(v)),
+        Value::EnumNumber(v) => f64::from(v),
+        _ => return None,
+    })
+}
+
 impl TableBuilder {
-    fn new(topic: &str, desc: &MessageDesc, expected: usize) -> TableBuilder {
-        let max = desc.fields.iter().map(|f| f.number).max().unwrap_or(0) as usize;
-        let mut slots = vec![Slot::Skip; max + 1];
+    fn new(topic: &str, desc: MessageDescriptor, expected: usize) -> TableBuilder {
+        let mut fields = Vec::new();
         let mut numbers = Vec::new();
         let mut texts = Vec::new();
         let mut labels = Vec::new();
-        for f in &desc.fields {
-            let slot = &mut slots[f.number as usize];
-            if f.kind.is_numeric() {
-                *slot = Slot::Numbers(numbers.len());
+        for f in desc.fields() {
+            let kind = f.kind();
+            let name = f.name().to_string();
+            let target = if is_numeric(&kind) {
                 numbers.push(NumberColumn {
-                    name: f.name.clone(),
+                    name,
                     column: Column::default(),
-                    kind: f.kind,
-                    repeated: f.repeated,
                     width_known: false,
-                    count: 0,
                 });
-            } else if f.kind == Kind::String && f.repeated {
-                *slot = Slot::Labels(labels.len());
-                labels.push((f.name.clone(), Vec::new()));
-            } else if f.kind == Kind::String {
-                *slot = Slot::Text(texts.len());
-                texts.push((f.name.clone(), TextColumn::default(), false));
+                Some(Target::Numbers(numbers.len() - 1))
+            } else if kind == Kind::String && f.is_list() {
+                labels.push((name, Vec::new()));
+                Some(Target::Labels(labels.len() - 1))
+            } else if kind == Kind::String {
+                texts.push((name, TextColumn::default()));
+                Some(Target::Text(texts.len() - 1))
+            } else {
+                None
+            };
+            if let Some(target) = target {
+                fields.push((f, target));
             }
         }
         TableBuilder {
             table: Table {
                 topic: topic.to_string(),
-                schema_name: desc.full_name.clone(),
+                schema_name: desc.full_name().to_string(),
                 time_ns: Vec::with_capacity(expected),
                 ..Default::default()
             },
-            slots,
+            desc,
+            fields,
             numbers,
             texts,
             labels,
@@ -529,117 +554,75 @@ impl TableBuilder {
     }
 
     fn push(&mut self, log_time: u64, data: &[u8]) -> Result<(), String> {
+        let topic = &self.table.topic;
+        // A message decoded into afresh each time: reusing one (clearing its lists in place)
+        // measured no faster, the allocations are not what the decoding costs.
+        let message = DynamicMessage::decode(self.desc.clone(), data)
+            .map_err(|e| format!("{topic}: malformed message at t = {log_time} ns: {e}"))?;
         let first = self.table.time_ns.is_empty();
-        for n in &mut self.numbers {
-            n.count = 0;
-        }
-        for t in &mut self.texts {
-            t.2 = false;
-        }
-        let mut pos = 0;
-        while pos < data.len() {
-            // Tags of the fields here fit in one byte; longer ones take the general path.
-            let key = if data[pos] < 0x80 {
-                pos += 1;
-                u64::from(data[pos - 1])
-            } else {
-                read_varint(data, &mut pos)?
-            };
-            let number = (key >> 3) as usize;
-            let slot = self.slots.get(number).copied().unwrap_or(Slot::Skip);
-            let wire = match key & 7 {
-                1 => {
-                    let bytes = data
-                        .get(pos..pos + 8)
-                        .ok_or("protobuf field runs past the end of the message")?;
-                    pos += 8;
-                    let bits = u64::from_le_bytes(bytes.try_into().unwrap());
-                    // Hot path: one double of a repeated double field.
-                    if let Slot::Numbers(i) = slot {
-                        let n = &mut self.numbers[i];
-                        if n.repeated && n.kind == Kind::Double {
-                            n.column.values.push(f64::from_bits(bits));
-                            n.count += 1;
-                            continue;
-                        }
-                    }
-                    Wire::Fixed64(bits)
-                }
-                0 => Wire::Varint(read_varint(data, &mut pos)?),
-                2 => {
-                    let len = read_varint(data, &mut pos)? as usize;
-                    let end = pos
-                        .checked_add(len)
-                        .filter(|&e| e <= data.len())
-                        .ok_or("protobuf field runs past the end of the message")?;
-                    let bytes = &data[pos..end];
-                    pos = end;
-                    Wire::Bytes(bytes)
-                }
-                5 => {
-                    let bytes = data
-                        .get(pos..pos + 4)
-                        .ok_or("protobuf field runs past the end of the message")?;
-                    pos += 4;
-                    Wire::Fixed32(u32::from_le_bytes(bytes.try_into().unwrap()))
-                }
-                other => return Err(format!("unsupported protobuf wire type {other}")),
-            };
-            match (slot, wire) {
-                (Slot::Numbers(i), wire) => {
+        for (field, target) in &self.fields {
+            // Absent fields read as their proto3 default (0, "", an empty list).
+            let value = message.get_field(field);
+            match *target {
+                Target::Numbers(i) => {
                     let n = &mut self.numbers[i];
-                    if !n.repeated && n.count > 0 {
-                        // A scalar field seen twice: the last value wins.
-                        n.column.values.pop();
-                        n.count -= 1;
+                    let before = n.column.values.len();
+                    let values = &mut n.column.values;
+                    let ok = match &*value {
+                        Value::List(list) => {
+                            values.reserve(list.len());
+                            list.iter().all(|v| match v {
+                                Value::F64(x) => {
+                                    values.push(*x);
+                                    true
+                                }
+                                v => number(v).map(|x| values.push(x)).is_some(),
+                            })
+                        }
+                        v => number(v).map(|x| values.push(x)).is_some(),
+                    };
+                    if !ok {
+                        return Err(format!(
+                            "{topic}: field {} has a value that is not a number at t = \
+                             {log_time} ns",
+                            n.name
+                        ));
                     }
-                    n.count += n.kind.push_numbers(wire, &mut n.column.values)?;
+                    let count = values.len() - before;
+                    if !n.width_known {
+                        n.column.width = count.max(1);
+                        n.width_known = true;
+                        if count == 0 {
+                            values.push(0.0);
+                        }
+                        let want = n.column.width * self.expected;
+                        values.reserve(want.saturating_sub(values.len()));
+                    } else if count == 0 && n.column.width == 1 {
+                        values.push(0.0);
+                    } else if count != n.column.width {
+                        return Err(format!(
+                            "{topic}: field {} has {count} values at t = {log_time} ns, {} before",
+                            n.name, n.column.width
+                        ));
+                    }
                 }
-                (Slot::Text(i), Wire::Bytes(b)) => {
-                    let text = std::str::from_utf8(b).map_err(|_| "string is not UTF-8")?;
-                    let (_, col, seen) = &mut self.texts[i];
+                Target::Text(i) => {
+                    let text = value.as_str().unwrap_or_default();
+                    let col = &mut self.texts[i].1;
                     let idx = match col.index.last() {
                         Some(&last) if col.dictionary[last as usize] == text => last,
                         _ => dictionary_index(&mut col.dictionary, text),
                     };
-                    if *seen {
-                        col.index.pop();
-                    }
                     col.index.push(idx);
-                    *seen = true;
                 }
-                (Slot::Labels(i), Wire::Bytes(b)) if first => {
-                    let text = std::str::from_utf8(b).map_err(|_| "string is not UTF-8")?;
-                    self.labels[i].1.push(text.to_string());
+                Target::Labels(i) if first => {
+                    if let Value::List(list) = &*value {
+                        self.labels[i]
+                            .1
+                            .extend(list.iter().filter_map(|v| v.as_str().map(str::to_string)));
+                    }
                 }
-                _ => {}
-            }
-        }
-        // Check widths, fill proto3 defaults (absent scalars are 0, absent strings "").
-        for n in &mut self.numbers {
-            if !n.width_known {
-                n.column.width = n.count.max(1);
-                n.width_known = true;
-                if n.count == 0 {
-                    n.column.values.push(0.0);
-                }
-                let want = n.column.width * self.expected;
-                n.column
-                    .values
-                    .reserve(want.saturating_sub(n.column.values.len()));
-            } else if n.count == 0 && n.column.width == 1 {
-                n.column.values.push(0.0);
-            } else if n.count != n.column.width {
-                return Err(format!(
-                    "{}: field {} has {} values at t = {log_time} ns, {} before",
-                    self.table.topic, n.name, n.count, n.column.width
-                ));
-            }
-        }
-        for (_, col, seen) in &mut self.texts {
-            if !*seen {
-                let idx = dictionary_index(&mut col.dictionary, "");
-                col.index.push(idx);
+                Target::Labels(_) => {}
             }
         }
         self.table.time_ns.push(log_time);
@@ -653,14 +636,18 @@ impl TableBuilder {
             .into_iter()
             .map(|n| (n.name, n.column))
             .collect();
-        table.text = self
-            .texts
-            .into_iter()
-            .map(|(name, col, _)| (name, col))
-            .collect();
+        table.text = self.texts.into_iter().collect();
         table.labels = self.labels.into_iter().collect();
         table
     }
+}
+
+/// Message `name` (e.g. `patwin.Pa`) of a schema, a serialized `FileDescriptorSet`.
+fn message_descriptor(descriptor_set: &[u8], name: &str) -> Result<MessageDescriptor, String> {
+    let pool = DescriptorPool::decode(descriptor_set)
+        .map_err(|e| format!("schema {name} is not a valid protobuf descriptor set: {e}"))?;
+    pool.get_message_by_name(name)
+        .ok_or_else(|| format!("schema does not define message {name}"))
 }
 
 fn dictionary_index(dictionary: &mut Vec<String>, text: &str) -> u32 {
@@ -747,8 +734,8 @@ pub fn read_recording(
                              {schema_encoding}), not protobuf: not a patwin recording?"
                         ));
                     }
-                    let desc =
-                        find_message(data, schema_name).map_err(|e| format!("{topic}: {e}"))?;
+                    let desc = message_descriptor(data, schema_name)
+                        .map_err(|e| format!("{topic}: {e}"))?;
                     if builders.iter().any(|b| b.table.topic == topic) {
                         return Err(format!("{topic} is recorded on more than one channel"));
                     }
@@ -756,7 +743,7 @@ pub fn read_recording(
                     // A corrupt count must not reserve absurd memory: cap at what the file
                     // size allows (every message takes more than 8 bytes).
                     let expected = expected.min(size_hint / 8) as usize;
-                    builders.push(TableBuilder::new(&topic, &desc, expected));
+                    builders.push(TableBuilder::new(&topic, desc, expected));
                     Some(builders.len() - 1)
                 } else {
                     None
@@ -824,4 +811,302 @@ pub fn read_series(
         .enumerate()
         .map(|(i, &t)| (t, column.row(i).to_vec()))
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::record::schema::{Command, Pa, custom_schema};
+    use foxglove::Encode;
+    use prost_reflect::prost::Message;
+    use prost_reflect::prost_types::field_descriptor_proto::{Label, Type};
+    use prost_reflect::prost_types::{
+        DescriptorProto, EnumDescriptorProto, EnumValueDescriptorProto, FieldDescriptorProto,
+        FileDescriptorProto, FileDescriptorSet,
+    };
+
+    const SCALARS: [(&str, Type); 13] = [
+        ("d", Type::Double),
+        ("f", Type::Float),
+        ("i32", Type::Int32),
+        ("i64", Type::Int64),
+        ("u32", Type::Uint32),
+        ("u64", Type::Uint64),
+        ("s32", Type::Sint32),
+        ("s64", Type::Sint64),
+        ("fx32", Type::Fixed32),
+        ("fx64", Type::Fixed64),
+        ("sfx32", Type::Sfixed32),
+        ("sfx64", Type::Sfixed64),
+        ("b", Type::Bool),
+    ];
+
+    /// `t.All`: a field of every scalar kind, an enum, strings, repeated numbers, and bytes and
+    /// message fields (which become no column).
+    fn every_kind_schema() -> Vec<u8> {
+        let field = |name: &str, number: usize, ty: Type, repeated: bool| FieldDescriptorProto {
+            name: Some(name.into()),
+            number: Some(number as i32),
+            label: Some(if repeated {
+                Label::Repeated
+            } else {
+                Label::Optional
+            } as i32),
+            r#type: Some(ty as i32),
+            ..Default::default()
+        };
+        let mut fields: Vec<_> = SCALARS
+            .iter()
+            .enumerate()
+            .map(|(i, &(name, ty))| field(name, i + 1, ty, false))
+            .collect();
+        fields.extend([
+            FieldDescriptorProto {
+                type_name: Some(".t.Mode".into()),
+                ..field("e", 14, Type::Enum, false)
+            },
+            field("text", 15, Type::String, false),
+            field("labels", 16, Type::String, true),
+            field("values", 17, Type::Double, true),
+            field("ints", 18, Type::Sint32, true),
+            field("blob", 19, Type::Bytes, false),
+            FieldDescriptorProto {
+                type_name: Some(".t.All".into()),
+                ..field("child", 20, Type::Message, false)
+            },
+        ]);
+        let value = |name: &str, number| EnumValueDescriptorProto {
+            name: Some(name.into()),
+            number: Some(number),
+            ..Default::default()
+        };
+        let file = FileDescriptorProto {
+            name: Some("t/all.proto".into()),
+            package: Some("t".into()),
+            syntax: Some("proto3".into()),
+            message_type: vec![DescriptorProto {
+                name: Some("All".into()),
+                field: fields,
+                ..Default::default()
+            }],
+            enum_type: vec![EnumDescriptorProto {
+                name: Some("Mode".into()),
+                value: vec![value("MODE_A", 0), value("MODE_B", 7)],
+                ..Default::default()
+            }],
+            ..Default::default()
+        };
+        FileDescriptorSet { file: vec![file] }.encode_to_vec()
+    }
+
+    fn builder(schema: &[u8], name: &str) -> TableBuilder {
+        TableBuilder::new("/t", message_descriptor(schema, name).unwrap(), 0)
+    }
+
+    #[test]
+    fn every_field_kind_becomes_a_column_and_absent_fields_their_default() {
+        let schema = every_kind_schema();
+        let desc = message_descriptor(&schema, "t.All").unwrap();
+        let mut full = DynamicMessage::new(desc.clone());
+        let scalars = [
+            Value::F64(1.5),
+            Value::F32(0.25),
+            Value::I32(-3),
+            Value::I64(-(1 << 40)),
+            Value::U32(u32::MAX),
+            Value::U64(1 << 40),
+            Value::I32(-5),
+            Value::I64(-6),
+            Value::U32(7),
+            Value::U64(8),
+            Value::I32(-9),
+            Value::I64(-10),
+            Value::Bool(true),
+        ];
+        for ((name, _), v) in SCALARS.iter().zip(scalars) {
+            full.set_field_by_name(name, v);
+        }
+        full.set_field_by_name("e", Value::EnumNumber(7));
+        full.set_field_by_name("text", Value::String("alpha".into()));
+        let strings =
+            |s: &[&str]| Value::List(s.iter().map(|&s| Value::String(s.into())).collect());
+        full.set_field_by_name("labels", strings(&["a", "b"]));
+        let doubles = Value::List([1.0, 2.0, 3.0].map(Value::F64).to_vec());
+        full.set_field_by_name("values", doubles);
+        full.set_field_by_name("ints", Value::List(vec![Value::I32(-1), Value::I32(2)]));
+        full.set_field_by_name("blob", Value::Bytes(vec![1, 2, 3].into()));
+        let mut child = DynamicMessage::new(desc.clone());
+        child.set_field_by_name("d", Value::F64(9.0));
+        full.set_field_by_name("child", Value::Message(child));
+        // Every scalar and the text absent; other labels (only the first message's are kept).
+        let mut sparse = DynamicMessage::new(desc);
+        let doubles = Value::List([4.0, 5.0, 6.0].map(Value::F64).to_vec());
+        sparse.set_field_by_name("values", doubles);
+        sparse.set_field_by_name("ints", Value::List(vec![Value::I32(3), Value::I32(-4)]));
+        sparse.set_field_by_name("labels", strings(&["x"]));
+
+        let mut b = builder(&schema, "t.All");
+        b.push(10, &full.encode_to_vec()).unwrap();
+        b.push(20, &sparse.encode_to_vec()).unwrap();
+        b.push(30, &full.encode_to_vec()).unwrap();
+        let table = b.build();
+        assert_eq!(table.schema_name, "t.All");
+        assert_eq!(table.time_ns, [10, 20, 30]);
+        let expect = [
+            1.5,
+            0.25,
+            -3.0,
+            -(2f64.powi(40)),
+            f64::from(u32::MAX),
+            2f64.powi(40),
+            -5.0,
+            -6.0,
+            7.0,
+            8.0,
+            -9.0,
+            -10.0,
+            1.0,
+        ];
+        for ((name, _), want) in SCALARS.iter().zip(expect) {
+            let col = &table.columns[*name];
+            assert_eq!(
+                (col.width, &col.values[..]),
+                (1, &[want, 0.0, want][..]),
+                "{name}"
+            );
+        }
+        assert_eq!(table.columns["e"].values, [7.0, 0.0, 7.0]);
+        assert_eq!(table.columns["values"].width, 3);
+        assert_eq!(table.columns["values"].row(1), [4.0, 5.0, 6.0]);
+        assert_eq!(
+            table.columns["ints"].values,
+            [-1.0, 2.0, 3.0, -4.0, -1.0, 2.0]
+        );
+        let text = &table.text["text"];
+        assert_eq!(
+            (text.get(0), text.get(1), text.get(2)),
+            ("alpha", "", "alpha")
+        );
+        assert_eq!(text.dictionary, ["alpha", ""]);
+        assert_eq!(table.labels["labels"], ["a", "b"]);
+        assert!(table.column("blob").is_none() && table.column("child").is_none());
+        assert!(!table.field_names().contains(&"blob"));
+    }
+
+    #[test]
+    fn a_derived_message_decodes_by_name() {
+        let names: Vec<String> = message_descriptor(&custom_schema::<Pa>().data, "patwin.Pa")
+            .unwrap()
+            .fields()
+            .map(|f| f.name().to_string())
+            .collect();
+        assert_eq!(names[..3], ["joint", "position", "position_periodic"]);
+
+        let schema = custom_schema::<Command>();
+        let mut b = builder(&schema.data, &schema.name);
+        let mut buf = Vec::new();
+        let msg = Command {
+            mode: "pvaf",
+            position_periodic: vec![1.5, -2.0],
+            rho: 3.25,
+            ..Default::default()
+        };
+        msg.encode(&mut buf).unwrap();
+        b.push(1, &buf).unwrap();
+        buf.clear();
+        Command::default().encode(&mut buf).unwrap();
+        let err = b.push(2, &buf).unwrap_err();
+        assert!(
+            err.contains("/t") && err.contains("position_periodic has 0 values"),
+            "{err}"
+        );
+        let table = b.build();
+        assert_eq!(table.text["mode"].get(0), "pvaf");
+        assert_eq!(table.columns["position_periodic"].row(0), [1.5, -2.0]);
+        assert_eq!(table.columns["rho"].values, [3.25]);
+        // An empty array in the first message: one 0 per message, as for an absent scalar.
+        assert_eq!(table.columns["force_aperiodic"].width, 1);
+        assert_eq!(table.columns["force_aperiodic"].values, [0.0]);
+    }
+
+    #[test]
+    fn bad_schemas_and_messages_are_errors_not_panics() {
+        let err = message_descriptor(b"\x0a\x20\x01\x02", "patwin.Pa").unwrap_err();
+        assert!(err.contains("not a valid protobuf descriptor set"), "{err}");
+        let err = message_descriptor(&custom_schema::<Pa>().data, "patwin.Nope").unwrap_err();
+        assert!(err.contains("does not define message patwin.Nope"), "{err}");
+
+        let schema = every_kind_schema();
+        let mut b = builder(&schema, "t.All");
+        // Garbage; a length past the end; an end-group tag; a double sent as a varint.
+        for bytes in [
+            &[0xffu8; 12][..],
+            &[0x8a, 0x01, 0x20, 1, 2],
+            &[0x0b],
+            &[0x08, 0x01],
+        ] {
+            let err = b.push(1, bytes).unwrap_err();
+            assert!(
+                err.starts_with("/t: malformed message at t = 1 ns"),
+                "{err}"
+            );
+        }
+    }
+
+    /// An MCAP file with one protobuf channel `/pa` of schema `patwin.Pa`.
+    fn write_mcap(name: &str, schema: &[u8], message: &[u8]) -> PathBuf {
+        let path =
+            std::env::temp_dir().join(format!("patwin-read-{}-{name}.mcap", std::process::id()));
+        let file = std::io::BufWriter::new(File::create(&path).unwrap());
+        let mut w = mcap::Writer::new(file).unwrap();
+        let schema = w.add_schema("patwin.Pa", "protobuf", schema).unwrap();
+        let channel = w
+            .add_channel(schema, topics::PA, "protobuf", &BTreeMap::new())
+            .unwrap();
+        let header = mcap::records::MessageHeader {
+            channel_id: channel,
+            sequence: 0,
+            log_time: 5,
+            publish_time: 5,
+        };
+        w.write_to_known_channel(&header, message).unwrap();
+        w.finish().unwrap();
+        path
+    }
+
+    #[test]
+    fn a_file_with_a_bad_schema_or_message_is_an_error_naming_it() {
+        let pa = custom_schema::<Pa>().data;
+        for (name, schema, message, want) in [
+            (
+                "schema",
+                &b"not a descriptor"[..],
+                &[][..],
+                "descriptor set",
+            ),
+            ("message", &pa, &[0x12, 0x09, 0, 0][..], "malformed message"),
+        ] {
+            let path = write_mcap(name, schema, message);
+            let err = read_recording(&path, &[topics::PA])
+                .unwrap_err()
+                .to_string();
+            std::fs::remove_file(&path).unwrap();
+            let file = path.file_name().unwrap().to_str().unwrap();
+            assert!(err.contains(file) && err.contains(want), "{err}");
+        }
+        let mut buf = Vec::new();
+        let msg = Pa {
+            joint: vec!["j1".into()],
+            force: vec![2.5],
+            ..Default::default()
+        };
+        msg.encode(&mut buf).unwrap();
+        let path = write_mcap("good", &pa, &buf);
+        let series = read_series(&path, topics::PA, "force");
+        let table = read_recording(&path, &[topics::PA]).unwrap().tables[topics::PA].clone();
+        std::fs::remove_file(&path).unwrap();
+        assert_eq!(series.unwrap(), [(5, vec![2.5])]);
+        assert_eq!(table.labels["joint"], ["j1"]);
+        assert_eq!(table.columns["position"].values, [0.0]);
+    }
 }

@@ -15,6 +15,7 @@ use std::fs::File;
 use std::io::{Read, Seek};
 use std::path::{Path, PathBuf};
 
+use crossbeam_channel::{Receiver, Sender};
 use mcap::records::op;
 use mcap::sans_io::{
     LinearReadEvent, LinearReader, LinearReaderOptions, SummaryReadEvent, SummaryReader,
@@ -642,6 +643,69 @@ impl TableBuilder {
     }
 }
 
+/// Messages of the wanted topics, copied out of the file for a decoding thread.
+#[derive(Default)]
+struct Batch {
+    data: Vec<u8>,
+    /// Per message: its table, its log time and where its bytes end in `data`.
+    messages: Vec<(usize, u64, usize)>,
+}
+
+/// Decoding threads beside the one that reads the file: two, as the machines this runs on
+/// have two cores (with one, the reader waits on it; timings in the commit that added them).
+const DECODERS: usize = 2;
+
+/// Where the messages of a channel go.
+#[derive(Debug, Clone, Copy)]
+enum Route {
+    /// `/robot_description`.
+    Urdf,
+    /// Table `index` of decoder `decoder`.
+    Table {
+        decoder: usize,
+        index: usize,
+    },
+    Skip,
+}
+
+/// A batch is handed over once it holds this many bytes.
+const BATCH_BYTES: usize = 1 << 20;
+
+/// Work for a decoding thread: a new table (its index: the tables sent to that thread before
+/// it), or messages.
+enum Job {
+    Table(Box<TableBuilder>),
+    Batch(Batch),
+}
+
+/// A decoding thread of [`read_recording`]: the tables built from `jobs`, in order, or the
+/// first error and the log time of its message; emptied batches go back through `spare`.
+fn decode_jobs(
+    jobs: Receiver<Job>,
+    spare: Sender<Batch>,
+) -> Result<Vec<TableBuilder>, (u64, String)> {
+    let mut builders: Vec<TableBuilder> = Vec::new();
+    for job in jobs {
+        match job {
+            Job::Table(builder) => builders.push(*builder),
+            Job::Batch(mut batch) => {
+                let mut start = 0;
+                for &(i, log_time, end) in &batch.messages {
+                    builders[i]
+                        .push(log_time, &batch.data[start..end])
+                        .map_err(|e| (log_time, e))?;
+                    start = end;
+                }
+                batch.data.clear();
+                batch.messages.clear();
+                // The reader may have finished and dropped its end already.
+                let _ = spare.send(batch);
+            }
+        }
+    }
+    Ok(builders)
+}
+
 /// Message `name` (e.g. `patwin.Pa`) of a schema, a serialized `FileDescriptorSet`.
 fn message_descriptor(descriptor_set: &[u8], name: &str) -> Result<MessageDescriptor, String> {
     let pool = DescriptorPool::decode(descriptor_set)
@@ -692,12 +756,29 @@ pub fn read_recording(
         ..Default::default()
     };
     let mut schemas: HashMap<u16, (String, String, Vec<u8>)> = HashMap::new();
-    let mut builders: Vec<TableBuilder> = Vec::new();
-    // channel id -> builder index, or usize::MAX for /robot_description.
-    let mut channels: HashMap<u16, Option<usize>> = HashMap::new();
-    const URDF: usize = usize::MAX;
+    // The wanted topics found; table `i` is decoded by decoder `i % DECODERS`.
+    let mut tables: Vec<String> = Vec::new();
+    let mut channels: HashMap<u16, Route> = HashMap::new();
+    // Decoding takes most of the time: it runs on other threads, each fed batches of its
+    // tables' messages copied out of the decompressed chunks while this one reads the file.
+    let (spare_tx, spare) = crossbeam_channel::unbounded::<Batch>();
+    let mut jobs = Vec::new();
+    let mut decoders = Vec::new();
+    for _ in 0..DECODERS {
+        let (tx, rx) = crossbeam_channel::bounded::<Job>(4);
+        let spare_tx = spare_tx.clone();
+        let decoder = std::thread::Builder::new()
+            .name("patwin-decode".into())
+            .spawn(move || decode_jobs(rx, spare_tx))
+            .map_err(|e| RecordError::read(path, format!("cannot start a decoder: {e}")))?;
+        jobs.push(tx);
+        decoders.push(decoder);
+    }
+    let mut batches: Vec<Batch> = (0..DECODERS).map(|_| Batch::default()).collect();
+    // A send fails only when a decoder stopped on an error, which is reported instead.
+    let stopped = |_| String::from("decoder stopped");
 
-    scan(path, |event| {
+    let scanned = scan(path, |event| {
         match event {
             Event::Schema {
                 id,
@@ -718,12 +799,16 @@ pub fn read_recording(
                 if channels.contains_key(&id) {
                     return Ok(()); // repeated in the summary section
                 }
-                let target = if topic == topics::ROBOT_DESCRIPTION {
+                let route = if topic == topics::ROBOT_DESCRIPTION {
                     let is_ros1_string = message_encoding == "ros1"
                         && schemas
                             .get(&schema_id)
                             .is_some_and(|s| s.0 == ROBOT_DESCRIPTION_SCHEMA);
-                    is_ros1_string.then_some(URDF)
+                    if is_ros1_string {
+                        Route::Urdf
+                    } else {
+                        Route::Skip
+                    }
                 } else if wanted.contains(&topic.as_str()) {
                     let (schema_name, schema_encoding, data) = schemas
                         .get(&schema_id)
@@ -736,30 +821,42 @@ pub fn read_recording(
                     }
                     let desc = message_descriptor(data, schema_name)
                         .map_err(|e| format!("{topic}: {e}"))?;
-                    if builders.iter().any(|b| b.table.topic == topic) {
+                    if tables.contains(&topic) {
                         return Err(format!("{topic} is recorded on more than one channel"));
                     }
                     let expected = expected.get(&topic).copied().unwrap_or(0);
                     // A corrupt count must not reserve absurd memory: cap at what the file
                     // size allows (every message takes more than 8 bytes).
                     let expected = expected.min(size_hint / 8) as usize;
-                    builders.push(TableBuilder::new(&topic, desc, expected));
-                    Some(builders.len() - 1)
+                    let builder = Box::new(TableBuilder::new(&topic, desc, expected));
+                    let (decoder, index) = (tables.len() % DECODERS, tables.len() / DECODERS);
+                    jobs[decoder].send(Job::Table(builder)).map_err(stopped)?;
+                    tables.push(topic);
+                    Route::Table { decoder, index }
                 } else {
-                    None
+                    Route::Skip
                 };
-                channels.insert(id, target);
+                channels.insert(id, route);
             }
             Event::Message {
                 channel_id,
                 log_time,
                 data,
             } => match channels.get(&channel_id) {
-                Some(Some(URDF)) => {
+                Some(Route::Urdf) => {
                     recording.robot_description = decode_ros1_string(data);
                 }
-                Some(Some(i)) => builders[*i].push(log_time, data)?,
-                Some(None) => {}
+                Some(&Route::Table { decoder, index }) => {
+                    let batch = &mut batches[decoder];
+                    batch.data.extend_from_slice(data);
+                    batch.messages.push((index, log_time, batch.data.len()));
+                    if batch.data.len() >= BATCH_BYTES {
+                        let next = spare.try_recv().unwrap_or_default();
+                        let full = std::mem::replace(batch, next);
+                        jobs[decoder].send(Job::Batch(full)).map_err(stopped)?;
+                    }
+                }
+                Some(Route::Skip) => {}
                 None => return Err(format!("message on unknown channel {channel_id}")),
             },
             Event::Metadata { name, entries } => {
@@ -768,10 +865,37 @@ pub fn read_recording(
             Event::Chunk => {}
         }
         Ok(())
-    })?;
+    });
+    for (jobs, batch) in jobs.into_iter().zip(batches) {
+        if scanned.is_ok() {
+            // The last messages (if the decoder stopped, its error is the one reported).
+            let _ = jobs.send(Job::Batch(batch));
+        }
+    }
+    let mut builders = Vec::new();
+    let mut first_error: Option<(u64, String)> = None;
+    for decoder in decoders {
+        match decoder
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+        {
+            Ok(b) => builders.extend(b),
+            Err(e) => {
+                if first_error.as_ref().is_none_or(|f| e.0 < f.0) {
+                    first_error = Some(e);
+                }
+            }
+        }
+    }
+    // A decoding error comes first (the earliest if several decoders stopped): its message lies
+    // before where the scan stopped.
+    if let Some((_, reason)) = first_error {
+        return Err(RecordError::read(path, reason));
+    }
+    scanned?;
 
     for topic in &wanted {
-        if !builders.iter().any(|b| b.table.topic == *topic) {
+        if !tables.iter().any(|t| t == topic) {
             return Err(RecordError::read(
                 path,
                 format!("no topic {topic} in this file (not a patwin recording?)"),

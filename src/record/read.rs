@@ -940,7 +940,7 @@ pub fn read_series(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::record::schema::{Command, Pa, custom_schema};
+    use crate::record::schema::{Command, Pa, Packed, custom_schema};
     use foxglove::Encode;
     use prost_reflect::prost::Message;
     use prost_reflect::prost_types::field_descriptor_proto::{Label, Type};
@@ -1131,7 +1131,7 @@ mod tests {
         let mut buf = Vec::new();
         let msg = Command {
             mode: "pvaf",
-            position_periodic: vec![1.5, -2.0],
+            position_periodic: Packed(vec![1.5, -2.0]),
             rho: 3.25,
             ..Default::default()
         };
@@ -1221,7 +1221,7 @@ mod tests {
         let mut buf = Vec::new();
         let msg = Pa {
             joint: vec!["j1".into()],
-            force: vec![2.5],
+            force: Packed(vec![2.5]),
             ..Default::default()
         };
         msg.encode(&mut buf).unwrap();

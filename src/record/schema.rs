@@ -25,6 +25,77 @@ use super::tick::{SceneEntity, SceneShape};
 /// Protobuf package of the custom schemas: the schema names are `patwin.Joints`, `patwin.Pa`, ...
 pub const PACKAGE: &str = "patwin";
 
+/// A repeated double field written packed (one tag and length, then the values), as proto3
+/// packs repeated scalars by default; the derive writes each value with its own tag. Readers
+/// accept both; packed is 8 bytes a value instead of 9 and decodes in one pass.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Packed(pub Vec<f64>);
+
+impl std::ops::Deref for Packed {
+    type Target = Vec<f64>;
+    fn deref(&self) -> &Vec<f64> {
+        &self.0
+    }
+}
+
+impl std::ops::DerefMut for Packed {
+    fn deref_mut(&mut self) -> &mut Vec<f64> {
+        &mut self.0
+    }
+}
+
+impl foxglove::protobuf::ProtobufField for Packed {
+    fn field_type() -> foxglove::prost_types::field_descriptor_proto::Type {
+        foxglove::prost_types::field_descriptor_proto::Type::Double
+    }
+
+    fn wire_type() -> u32 {
+        2 // length-delimited
+    }
+
+    fn repeating() -> bool {
+        true
+    }
+
+    fn write_tagged(&self, field_number: u32, buf: &mut impl bytes::BufMut) {
+        // proto3: an empty repeated field is not written.
+        if self.0.is_empty() {
+            return;
+        }
+        put_varint(u64::from((field_number << 3) | Self::wire_type()), buf);
+        self.write(buf);
+    }
+
+    fn write(&self, buf: &mut impl bytes::BufMut) {
+        put_varint(8 * self.0.len() as u64, buf);
+        for v in &self.0 {
+            buf.put_f64_le(*v);
+        }
+    }
+
+    fn encoded_len(&self) -> usize {
+        let n = 8 * self.0.len();
+        foxglove::protobuf::encoded_len_varint(n as u64) + n
+    }
+
+    fn encoded_len_tagged(&self, field_number: u32) -> usize {
+        if self.0.is_empty() {
+            return 0;
+        }
+        let tag = u64::from((field_number << 3) | Self::wire_type());
+        foxglove::protobuf::encoded_len_varint(tag) + self.encoded_len()
+    }
+}
+
+/// Protobuf's base-128 varint.
+fn put_varint(mut v: u64, buf: &mut impl bytes::BufMut) {
+    while v >= 0x80 {
+        buf.put_u8((v as u8) | 0x80);
+        v >>= 7;
+    }
+    buf.put_u8(v as u8);
+}
+
 /// Units and meaning of each field of a custom message, in declaration order: written into the
 /// schema as the fields' comments (`SourceCodeInfo`), so a reader of the file sees them, and
 /// quoted by the README's topic table. Each text starts with the unit (`-` for none).
@@ -36,11 +107,11 @@ pub trait FieldDocs {
 #[derive(Debug, Clone, Default, PartialEq, Encode)]
 pub struct Joints {
     pub name: Vec<String>,
-    pub position: Vec<f64>,
-    pub velocity: Vec<f64>,
-    pub velocity_measured: Vec<f64>,
-    pub torque: Vec<f64>,
-    pub current: Vec<f64>,
+    pub position: Packed,
+    pub velocity: Packed,
+    pub velocity_measured: Packed,
+    pub torque: Packed,
+    pub current: Packed,
 }
 
 impl FieldDocs for Joints {
@@ -62,25 +133,25 @@ impl FieldDocs for Joints {
 #[derive(Debug, Clone, Default, PartialEq, Encode)]
 pub struct Pa {
     pub joint: Vec<String>,
-    pub position: Vec<f64>,
-    pub position_periodic: Vec<f64>,
-    pub position_aperiodic: Vec<f64>,
-    pub velocity: Vec<f64>,
-    pub velocity_periodic: Vec<f64>,
-    pub velocity_aperiodic: Vec<f64>,
-    pub force: Vec<f64>,
-    pub force_periodic: Vec<f64>,
-    pub force_aperiodic: Vec<f64>,
+    pub position: Packed,
+    pub position_periodic: Packed,
+    pub position_aperiodic: Packed,
+    pub velocity: Packed,
+    pub velocity_periodic: Packed,
+    pub velocity_aperiodic: Packed,
+    pub force: Packed,
+    pub force_periodic: Packed,
+    pub force_aperiodic: Packed,
     pub task_axis: Vec<String>,
-    pub task_position: Vec<f64>,
-    pub task_position_periodic: Vec<f64>,
-    pub task_position_aperiodic: Vec<f64>,
-    pub task_velocity: Vec<f64>,
-    pub task_velocity_periodic: Vec<f64>,
-    pub task_velocity_aperiodic: Vec<f64>,
-    pub task_force: Vec<f64>,
-    pub task_force_periodic: Vec<f64>,
-    pub task_force_aperiodic: Vec<f64>,
+    pub task_position: Packed,
+    pub task_position_periodic: Packed,
+    pub task_position_aperiodic: Packed,
+    pub task_velocity: Packed,
+    pub task_velocity_periodic: Packed,
+    pub task_velocity_aperiodic: Packed,
+    pub task_force: Packed,
+    pub task_force_periodic: Packed,
+    pub task_force_aperiodic: Packed,
 }
 
 impl FieldDocs for Pa {
@@ -124,21 +195,21 @@ impl FieldDocs for Pa {
 #[derive(Debug, Clone, Default, PartialEq, Encode)]
 pub struct Command {
     pub mode: &'static str,
-    pub position_periodic: Vec<f64>,
-    pub position_aperiodic: Vec<f64>,
-    pub velocity_periodic: Vec<f64>,
-    pub velocity_aperiodic: Vec<f64>,
-    pub force_periodic: Vec<f64>,
-    pub force_aperiodic: Vec<f64>,
+    pub position_periodic: Packed,
+    pub position_aperiodic: Packed,
+    pub velocity_periodic: Packed,
+    pub velocity_aperiodic: Packed,
+    pub force_periodic: Packed,
+    pub force_aperiodic: Packed,
     pub rho: f64,
     pub joint: Vec<String>,
     pub task_axis: Vec<String>,
-    pub task_position_periodic: Vec<f64>,
-    pub task_position_aperiodic: Vec<f64>,
-    pub task_velocity_periodic: Vec<f64>,
-    pub task_velocity_aperiodic: Vec<f64>,
-    pub task_force_periodic: Vec<f64>,
-    pub task_force_aperiodic: Vec<f64>,
+    pub task_position_periodic: Packed,
+    pub task_position_aperiodic: Packed,
+    pub task_velocity_periodic: Packed,
+    pub task_velocity_aperiodic: Packed,
+    pub task_force_periodic: Packed,
+    pub task_force_aperiodic: Packed,
 }
 
 impl FieldDocs for Command {
@@ -633,6 +704,38 @@ mod tests {
                 .all(|(_, c, _)| c != "operator" && c != "wall")
         );
         assert_eq!(bare.entries.len(), 4);
+    }
+
+    /// Repeated doubles are written packed, an empty one not at all, and the message reads back
+    /// through the schema stored beside it (prost-reflect, as `patwin plot` reads it).
+    #[test]
+    fn packed_doubles_round_trip_through_the_stored_schema() {
+        use prost_reflect::{DescriptorPool, DynamicMessage, Value};
+        let msg = Joints {
+            name: vec!["a".into(), "b".into()],
+            position: Packed(vec![1.5, -2.25]),
+            velocity: Packed(vec![]),
+            torque: Packed(vec![f64::MAX, 0.0]),
+            ..Joints::default()
+        };
+        let mut buf = Vec::new();
+        msg.encode(&mut buf).unwrap();
+        assert_eq!(buf.len(), msg.encoded_len().unwrap());
+        // name: 2 x (tag, len, 1 byte); position: tag, len 16, 16 bytes; torque likewise.
+        assert_eq!(buf.len(), 2 * 3 + 2 * (2 + 16));
+        let schema = custom_schema::<Joints>();
+        let pool = DescriptorPool::decode(&schema.data[..]).unwrap();
+        let desc = pool.get_message_by_name("patwin.Joints").unwrap();
+        let back = DynamicMessage::decode(desc, &buf[..]).unwrap();
+        let doubles = |field: &str| -> Vec<f64> {
+            match &*back.get_field_by_name(field).unwrap() {
+                Value::List(l) => l.iter().map(|v| v.as_f64().unwrap()).collect(),
+                other => panic!("{field}: {other:?}"),
+            }
+        };
+        assert_eq!(doubles("position"), [1.5, -2.25]);
+        assert_eq!(doubles("velocity"), Vec::<f64>::new());
+        assert_eq!(doubles("torque"), [f64::MAX, 0.0]);
     }
 
     #[test]

@@ -19,8 +19,8 @@ use std::time::{Duration, Instant};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use patwin::record::{
-    CommandSample, ContactSample, JointsSample, PaSample, Poses, Recorder, RecorderConfig, RunInfo,
-    SceneEntity, SceneShape, TaskCommandSample, TaskSample, TaskUnitsSample, Tick, Values,
+    CommandSample, CommandValues, ContactSample, JointsSample, PaSample, Poses, Recorder,
+    RecorderConfig, RunInfo, SceneEntity, SceneShape, TaskSample, TaskUnitsSample, Tick, Values,
 };
 
 const TS_NS: u64 = 100_000;
@@ -109,12 +109,14 @@ fn tick(i: u64, controlled: usize) -> Tick {
         },
         command: CommandSample {
             mode: "pvaf",
-            position_periodic: a(14, c),
-            position_aperiodic: Values::from_elem(0.0, c),
-            velocity_periodic: Values::from_elem(0.0, c),
-            velocity_aperiodic: a(17, c),
-            force_periodic: Values::from_elem(0.0, c),
-            force_aperiodic: a(19, c),
+            values: CommandValues {
+                position_periodic: a(14, c),
+                position_aperiodic: Values::from_elem(0.0, c),
+                velocity_periodic: Values::from_elem(0.0, c),
+                velocity_aperiodic: a(17, c),
+                force_periodic: Values::from_elem(0.0, c),
+                force_aperiodic: a(19, c),
+            },
             rho: 3.0,
         },
         task_units: TaskUnitsSample {
@@ -140,7 +142,7 @@ fn tick(i: u64, controlled: usize) -> Tick {
                 force_periodic: a(50, 1),
                 force_aperiodic: a(51, 1),
             },
-            command: TaskCommandSample {
+            command: CommandValues {
                 position_periodic: a(52, 1),
                 position_aperiodic: Values::from_elem(0.0, 1),
                 velocity_periodic: Values::from_elem(0.0, 1),

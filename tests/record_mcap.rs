@@ -10,9 +10,9 @@ use foxglove::Decode;
 use foxglove::messages::{FrameTransforms, SceneUpdate};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use patwin::record::{
-    CommandSample, ContactSample, JointsSample, PaSample, Poses, RecordError, Recorder,
-    RecorderConfig, RunInfo, SceneEntity, SceneShape, TaskCommandSample, TaskSample,
-    TaskUnitsSample, Tick, Values, read_recording, read_series, summarize, topics,
+    CommandSample, CommandValues, ContactSample, JointsSample, PaSample, Poses, RecordError,
+    Recorder, RecorderConfig, RunInfo, SceneEntity, SceneShape, TaskSample, TaskUnitsSample, Tick,
+    Values, read_recording, read_series, summarize, topics,
 };
 
 const TS_NS: u64 = 100_000; // 10 kHz
@@ -159,12 +159,14 @@ fn tick(i: u64, tf_every: u64) -> Tick {
         },
         command: CommandSample {
             mode: if i < 10_000 { "position" } else { "pvaf" },
-            position_periodic: arr(i, 14, nc),
-            position_aperiodic: arr(i, 15, nc),
-            velocity_periodic: arr(i, 16, nc),
-            velocity_aperiodic: arr(i, 17, nc),
-            force_periodic: arr(i, 18, nc),
-            force_aperiodic: arr(i, 19, nc),
+            values: CommandValues {
+                position_periodic: arr(i, 14, nc),
+                position_aperiodic: arr(i, 15, nc),
+                velocity_periodic: arr(i, 16, nc),
+                velocity_aperiodic: arr(i, 17, nc),
+                force_periodic: arr(i, 18, nc),
+                force_aperiodic: arr(i, 19, nc),
+            },
             rho: 3.0 + value(i, 20, 0),
         },
         task_units: TaskUnitsSample {
@@ -190,7 +192,7 @@ fn tick(i: u64, tf_every: u64) -> Tick {
                 force_periodic: arr(i, 57, 1),
                 force_aperiodic: arr(i, 58, 1),
             },
-            command: TaskCommandSample {
+            command: CommandValues {
                 position_periodic: arr(i, 60, 1),
                 position_aperiodic: arr(i, 61, 1),
                 velocity_periodic: arr(i, 62, 1),

@@ -188,15 +188,15 @@ impl TickEncoder {
         result?;
 
         let mut command = std::mem::take(&mut self.command_msg);
-        let c = &tick.command;
-        command.mode = c.mode;
+        command.mode = tick.command.mode;
+        command.rho = tick.command.rho;
+        let c = &tick.command.values;
         refill(&mut command.position_periodic, &c.position_periodic);
         refill(&mut command.position_aperiodic, &c.position_aperiodic);
         refill(&mut command.velocity_periodic, &c.velocity_periodic);
         refill(&mut command.velocity_aperiodic, &c.velocity_aperiodic);
         refill(&mut command.force_periodic, &c.force_periodic);
         refill(&mut command.force_aperiodic, &c.force_aperiodic);
-        command.rho = c.rho;
         let c = &tick.task_units.command;
         refill(&mut command.task_position_periodic, &c.position_periodic);
         refill(&mut command.task_position_aperiodic, &c.position_aperiodic);

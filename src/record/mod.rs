@@ -34,8 +34,8 @@ pub use read::{
     read_series, summarize,
 };
 pub use tick::{
-    CommandSample, ContactSample, JointsSample, PaSample, Poses, SceneEntity, SceneShape,
-    TaskCommandSample, TaskSample, TaskUnitsSample, Tick, Values,
+    CommandSample, CommandValues, ContactSample, JointsSample, PaSample, Poses, SceneEntity,
+    SceneShape, TaskSample, TaskUnitsSample, Tick, Values,
 };
 
 use writer::{Cmd, Sink, WriterReport};
@@ -302,40 +302,30 @@ impl Recorder {
         } = self.shape;
         let j = &tick.joints;
         let c = &tick.command;
-        let pa_widths = |name: &'static str, p: &PaSample| {
-            [
-                ("position", p.position.len()),
-                ("position_periodic", p.position_periodic.len()),
-                ("position_aperiodic", p.position_aperiodic.len()),
-                ("velocity", p.velocity.len()),
-                ("velocity_periodic", p.velocity_periodic.len()),
-                ("velocity_aperiodic", p.velocity_aperiodic.len()),
-                ("force", p.force.len()),
-                ("force_periodic", p.force_periodic.len()),
-                ("force_aperiodic", p.force_aperiodic.len()),
-            ]
-            .map(|(field, len)| (name, field, len))
-        };
         let u = &tick.task_units;
-        let tc = &u.command;
-        let task_command = [
-            ("position_periodic", tc.position_periodic.len()),
-            ("position_aperiodic", tc.position_aperiodic.len()),
-            ("velocity_periodic", tc.velocity_periodic.len()),
-            ("velocity_aperiodic", tc.velocity_aperiodic.len()),
-            ("force_periodic", tc.force_periodic.len()),
-            ("force_aperiodic", tc.force_aperiodic.len()),
-        ]
-        .map(|(field, len)| ("task_units.command", field, len, task_axes));
-        let per_joint = pa_widths("pa", &tick.pa)
+        let per_joint = tick
+            .pa
+            .widths()
+            .map(|(f, len)| ("pa", f, len))
             .into_iter()
-            .chain(pa_widths("truth", &tick.truth))
+            .chain(tick.truth.widths().map(|(f, len)| ("truth", f, len)))
+            .chain(c.values.widths().map(|(f, len)| ("command", f, len)))
             .map(|(t, f, len)| (t, f, len, controlled));
-        let per_axis = pa_widths("task_units.pa", &u.pa)
-            .into_iter()
-            .chain(pa_widths("task_units.truth", &u.truth))
-            .map(|(t, f, len)| (t, f, len, task_axes))
-            .chain(task_command);
+        let per_axis =
+            u.pa.widths()
+                .map(|(f, len)| ("task_units.pa", f, len))
+                .into_iter()
+                .chain(
+                    u.truth
+                        .widths()
+                        .map(|(f, len)| ("task_units.truth", f, len)),
+                )
+                .chain(
+                    u.command
+                        .widths()
+                        .map(|(f, len)| ("task_units.command", f, len)),
+                )
+                .map(|(t, f, len)| (t, f, len, task_axes));
         for (topic, field, len, want) in per_joint.chain(per_axis) {
             if len != want {
                 return Err(self.invalid(format!(
@@ -344,7 +334,7 @@ impl Recorder {
                 )));
             }
         }
-        let widths: [(&str, usize, usize); 12] = [
+        let widths: [(&str, usize, usize); 6] = [
             ("joints.position", j.position.len(), joints),
             ("joints.velocity", j.velocity.len(), joints),
             (
@@ -354,32 +344,6 @@ impl Recorder {
             ),
             ("joints.torque", j.torque.len(), joints),
             ("joints.current", j.current.len(), joints),
-            (
-                "command.position_periodic",
-                c.position_periodic.len(),
-                controlled,
-            ),
-            (
-                "command.position_aperiodic",
-                c.position_aperiodic.len(),
-                controlled,
-            ),
-            (
-                "command.velocity_periodic",
-                c.velocity_periodic.len(),
-                controlled,
-            ),
-            (
-                "command.velocity_aperiodic",
-                c.velocity_aperiodic.len(),
-                controlled,
-            ),
-            ("command.force_periodic", c.force_periodic.len(), controlled),
-            (
-                "command.force_aperiodic",
-                c.force_aperiodic.len(),
-                controlled,
-            ),
             (
                 "poses.links",
                 tick.poses.as_ref().map_or(links, |p| p.links.len()),

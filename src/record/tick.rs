@@ -38,33 +38,62 @@ pub struct PaSample {
     pub force_aperiodic: Values,
 }
 
-/// Commands per controlled joint, topic `/command` (joint space; 0 where not applicable).
+impl PaSample {
+    /// Each field's name and width.
+    pub fn widths(&self) -> [(&'static str, usize); 9] {
+        [
+            ("position", self.position.len()),
+            ("position_periodic", self.position_periodic.len()),
+            ("position_aperiodic", self.position_aperiodic.len()),
+            ("velocity", self.velocity.len()),
+            ("velocity_periodic", self.velocity_periodic.len()),
+            ("velocity_aperiodic", self.velocity_aperiodic.len()),
+            ("force", self.force.len()),
+            ("force_periodic", self.force_periodic.len()),
+            ("force_aperiodic", self.force_aperiodic.len()),
+        ]
+    }
+}
+
+/// The six command channels, one value per controlled joint (rad, rad/s, N m) or per task
+/// axis (mm, mm/s, N: the `task_*` fields of `/command`); 0 where a command does not apply.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CommandValues {
+    /// Position (the periodic one absolute in joint units, from the initial posture in task
+    /// units).
+    pub position_periodic: Values,
+    pub position_aperiodic: Values,
+    /// Its rate.
+    pub velocity_periodic: Values,
+    pub velocity_aperiodic: Values,
+    /// Force (the periodic one with the wall's preload).
+    pub force_periodic: Values,
+    pub force_aperiodic: Values,
+}
+
+impl CommandValues {
+    /// Each channel's name and width.
+    pub fn widths(&self) -> [(&'static str, usize); 6] {
+        [
+            ("position_periodic", self.position_periodic.len()),
+            ("position_aperiodic", self.position_aperiodic.len()),
+            ("velocity_periodic", self.velocity_periodic.len()),
+            ("velocity_aperiodic", self.velocity_aperiodic.len()),
+            ("force_periodic", self.force_periodic.len()),
+            ("force_aperiodic", self.force_aperiodic.len()),
+        ]
+    }
+}
+
+/// Commands per controlled joint, topic `/command` (joint space).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct CommandSample {
     /// "position" etc. during start-up, then the P/A type ("pvaf", ...).
     pub mode: &'static str,
-    pub position_periodic: Values,
-    pub position_aperiodic: Values,
-    pub velocity_periodic: Values,
-    pub velocity_aperiodic: Values,
-    pub force_periodic: Values,
-    pub force_aperiodic: Values,
+    /// The commands, joint space.
+    pub values: CommandValues,
     /// Separation frequency in use (rad/s).
     pub rho: f64,
-}
-
-/// Commands in the scenario's task units, per task axis: the `task_*` fields of `/command`.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct TaskCommandSample {
-    /// Displacement (mm; the periodic one from the initial posture).
-    pub position_periodic: Values,
-    pub position_aperiodic: Values,
-    /// Its rate (mm/s).
-    pub velocity_periodic: Values,
-    pub velocity_aperiodic: Values,
-    /// Force (N; the periodic one with the wall's preload).
-    pub force_periodic: Values,
-    pub force_aperiodic: Values,
 }
 
 /// The P/A signals and commands in the scenario's task units (mm, mm/s, N; see
@@ -77,7 +106,7 @@ pub struct TaskUnitsSample {
     /// `/truth` in task units (the true P/A signals seen at the true postures).
     pub truth: PaSample,
     /// `/command` in task units.
-    pub command: TaskCommandSample,
+    pub command: CommandValues,
 }
 
 /// Tool position, topic `/task`.

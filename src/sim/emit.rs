@@ -3,8 +3,8 @@
 
 use crate::control::Commands;
 use crate::record::tick::{
-    CommandSample, ContactSample, JointsSample, PaSample, Poses, SceneEntity, SceneShape,
-    TaskCommandSample, TaskSample, TaskUnitsSample, Tick, Values,
+    CommandSample, CommandValues, ContactSample, JointsSample, PaSample, Poses, SceneEntity,
+    SceneShape, TaskSample, TaskUnitsSample, Tick, Values,
 };
 use crate::scenario::Setup;
 use crate::sim::stages::Stages;
@@ -131,18 +131,10 @@ fn make_tick(setup: &Setup, stages: &Stages, with_poses: bool) -> Tick {
         },
         pa,
         truth,
-        command: {
-            let v = command_values(cmds);
-            CommandSample {
-                mode: first.mode.name(),
-                position_periodic: v.position_periodic,
-                position_aperiodic: v.position_aperiodic,
-                velocity_periodic: v.velocity_periodic,
-                velocity_aperiodic: v.velocity_aperiodic,
-                force_periodic: v.force_periodic,
-                force_aperiodic: v.force_aperiodic,
-                rho: first.rho,
-            }
+        command: CommandSample {
+            mode: first.mode.name(),
+            values: command_values(cmds),
+            rho: first.rho,
         },
         task_units,
         task: TaskSample {
@@ -240,9 +232,9 @@ fn pa_sample(signals: &[Signals]) -> PaSample {
 }
 
 /// The six command channels, one value per joint (or task axis) of `cmds`.
-fn command_values(cmds: &[Commands]) -> TaskCommandSample {
+fn command_values(cmds: &[Commands]) -> CommandValues {
     let cmd = |f: &dyn Fn(&Commands) -> f64| -> Values { cmds.iter().map(f).collect() };
-    TaskCommandSample {
+    CommandValues {
         position_periodic: cmd(&|c| c.theta_p),
         position_aperiodic: cmd(&|c| c.theta_a),
         velocity_periodic: cmd(&|c| c.v_p),

@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use crate::scenario::{Setup, load};
 use crate::sim::objectives::percent;
-use crate::sim::{self, Ending, Objective, RunOptions, Summary, Verdict};
+use crate::sim::{self, Ending, Failure, Objective, RunOptions, Summary, Verdict};
 
 /// The nine experiments, as `scenarios/<name>.json`: the three conventional controls, then the
 /// six P/A controls.
@@ -72,9 +72,30 @@ pub struct ExperimentResult {
     pub wall_seconds: f64,
     pub objectives: Vec<Objective>,
     pub warnings: Vec<String>,
-    /// Every graded objective passed (at least one), and the run did not fail or diverge.
+    /// The controller's nominal inertia against the twin's true one, per controlled joint: the
+    /// model error the scenario's Jn (and the profile's inertia error) mean on this twin.
+    pub inertia: Vec<InertiaRatio>,
+    /// The largest fraction of a graded window's ticks any joint spent at its current limit,
+    /// and which joint and window.
+    pub worst_saturation: Option<sim::conditions::WindowSaturation>,
+    /// Re-contacts after a lift-off: (wall, operator) counts and the worst peak (N).
+    pub wall_recontacts: usize,
+    pub operator_recontacts: usize,
+    pub recontact_peak_n: f64,
+    /// Why the experiment failed (empty: it passed).
+    pub failures: Vec<Failure>,
+    /// The experiment passed: objectives graded and within their limits, no failing condition.
     pub passed: bool,
     pub error: Option<String>,
+}
+
+/// A controlled joint's nominal inertia Jn (what the controller uses, after the profile's
+/// inertia error) against the twin's true inertia J at the initial posture (kg m²).
+#[derive(Debug, Clone, Serialize)]
+pub struct InertiaRatio {
+    pub joint: String,
+    pub jn: f64,
+    pub j: f64,
 }
 
 /// All experiments' outcomes.
@@ -137,6 +158,15 @@ fn run_one(path: &Path, opts: &VerifyOptions) -> ExperimentResult {
         wall_seconds: 0.0,
         objectives: Vec::new(),
         warnings: Vec::new(),
+        inertia: Vec::new(),
+        worst_saturation: None,
+        wall_recontacts: 0,
+        operator_recontacts: 0,
+        recontact_peak_n: 0.0,
+        failures: vec![Failure {
+            kind: sim::FailureKind::Ended,
+            what: error.clone(),
+        }],
         passed: false,
         error: Some(error),
     };
@@ -158,6 +188,7 @@ fn run_one(path: &Path, opts: &VerifyOptions) -> ExperimentResult {
         Ok(s) => s,
         Err(e) => return failed(e.to_string()),
     };
+    let inertia = inertia_ratios(&setup);
     let summary = sim::run(
         setup,
         RunOptions {
@@ -165,10 +196,28 @@ fn run_one(path: &Path, opts: &VerifyOptions) -> ExperimentResult {
             ..out.map(RunOptions::recording).unwrap_or_default()
         },
     );
-    result(path, summary)
+    result(path, summary, inertia)
 }
 
-fn result(path: &Path, s: Summary) -> ExperimentResult {
+/// Jn against the twin's true inertia (the mass matrix's diagonal with the rotors) at the
+/// initial posture, per controlled joint.
+pub fn inertia_ratios(setup: &Setup) -> Vec<InertiaRatio> {
+    let Ok(truth) = crate::robot::NominalModel::new(&setup.description) else {
+        return Vec::new();
+    };
+    let diag = truth.mass_matrix_diagonal(&setup.q0);
+    setup
+        .controlled
+        .iter()
+        .map(|&j| InertiaRatio {
+            joint: setup.description.joints[j].name.clone(),
+            jn: setup.nominal_joints[j].jn,
+            j: diag[j],
+        })
+        .collect()
+}
+
+fn result(path: &Path, s: Summary, inertia: Vec<InertiaRatio>) -> ExperimentResult {
     let safety = match &s.protective_stop {
         Some(t) => format!(
             "stop at {:.2} s: {} {:.0} N ({})",
@@ -182,6 +231,19 @@ fn result(path: &Path, s: Summary) -> ExperimentResult {
         scenario: path.display().to_string(),
         control: s.control.clone(),
         passed: ran && s.passed(),
+        inertia,
+        worst_saturation: s
+            .saturation_windows
+            .iter()
+            .max_by(|a, b| a.fraction.total_cmp(&b.fraction))
+            .cloned(),
+        wall_recontacts: s.wall_contact.recontacts.len(),
+        operator_recontacts: s.operator_contact.recontacts.len(),
+        recontact_peak_n: s
+            .wall_contact
+            .worst_peak_n()
+            .max(s.operator_contact.worst_peak_n()),
+        failures: s.failures.clone(),
         error: match &s.ending {
             Ending::Diverged(r) => Some(format!("diverged: {r}")),
             Ending::Failed(r) => Some(r.clone()),
@@ -200,24 +262,33 @@ fn result(path: &Path, s: Summary) -> ExperimentResult {
 }
 
 /// The two profiles' verdicts side by side: one row per objective, ideal then realistic
-/// (truth-graded error, limit, verdict), and each profile's count.
+/// (truth-graded error, limit, verdict), then each profile's conditions
+/// ([`conditions_table`]) and why each failing experiment failed.
 pub fn comparison_table(ideal: &VerifyReport, realistic: &VerifyReport) -> String {
     use std::fmt::Write;
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{:<10} {:<44} {:>8} {:>6} {:<7} {:>9} {:>6} {:<7}",
-        "", "", "ideal", "", "", "realistic", "", ""
+        "{:<10} {:<52} {:>12} {:>8} {:>6} {:<10} {:>9} {:>6} {:<10}",
+        "", "", "", "ideal", "", "", "realistic", "", ""
     );
     let _ = writeln!(
         s,
-        "{:<10} {:<44} {:>8} {:>6} {:<7} {:>9} {:>6} {:<7}",
-        "experiment", "objective", "truth", "limit", "verdict", "truth", "limit", "verdict"
+        "{:<10} {:<52} {:>12} {:>8} {:>6} {:<10} {:>9} {:>6} {:<10}",
+        "experiment",
+        "objective",
+        "reference",
+        "truth",
+        "limit",
+        "verdict",
+        "truth",
+        "limit",
+        "verdict"
     );
     let cell = |o: Option<&Objective>| match o {
         Some(o) => (
             percent(o.truth.relative_rms_error),
-            format!("{:.1}%", 100.0 * o.threshold),
+            limit(o),
             o.verdict.label().to_string(),
         ),
         None => ("-".into(), "-".into(), "-".into()),
@@ -236,15 +307,20 @@ pub fn comparison_table(ideal: &VerifyReport, realistic: &VerifyReport) -> Strin
             }
             v
         };
-        // Event windows are named by their times, which agree between the profiles.
+        // Event windows are named by their planned times, which agree between the profiles;
+        // the label shows a window's real end where a stop cut it.
         for (i, name) in names.iter().enumerate() {
-            let a = cell(e.objectives.iter().find(|o| &o.name == *name));
-            let b = cell(r.and_then(|r| r.objectives.iter().find(|o| &o.name == *name)));
+            let oi = e.objectives.iter().find(|o| &o.name == *name);
+            let or = r.and_then(|r| r.objectives.iter().find(|o| &o.name == *name));
+            let a = cell(oi);
+            let b = cell(or);
+            let shown = or.or(oi);
             let _ = writeln!(
                 s,
-                "{:<10} {:<44} {:>8} {:>6} {:<7} {:>9} {:>6} {:<7}",
+                "{:<10} {:<52} {:>12} {:>8} {:>6} {:<10} {:>9} {:>6} {:<10}",
                 if i == 0 { e.experiment.as_str() } else { "" },
-                name.strip_prefix("joint_").unwrap_or(name),
+                shown.map(|o| o.label()).unwrap_or_default(),
+                shown.map(reference).unwrap_or_default(),
                 a.0,
                 a.1,
                 a.2,
@@ -253,11 +329,11 @@ pub fn comparison_table(ideal: &VerifyReport, realistic: &VerifyReport) -> Strin
                 b.2
             );
         }
-        for (tag, x) in [("ideal", Some(e)), ("realistic", r)] {
-            if let Some(err) = x.and_then(|x| x.error.as_ref()) {
-                let _ = writeln!(s, "{:<10} {tag}: error: {err}", "");
-            }
-        }
+    }
+    let _ = writeln!(s);
+    s.push_str(&conditions_table(&[("ideal", ideal), ("realistic", realistic)]));
+    for (tag, rep) in [("ideal", ideal), ("realistic", realistic)] {
+        s.push_str(&failure_lines(tag, rep));
     }
     for (tag, rep) in [("ideal", ideal), ("realistic", realistic)] {
         let _ = writeln!(s, "{tag}: {}", rep.count_line());
@@ -265,24 +341,128 @@ pub fn comparison_table(ideal: &VerifyReport, realistic: &VerifyReport) -> Strin
     s
 }
 
+/// An objective's limit for tables, with "*" where the scenario set it.
+fn limit(o: &Objective) -> String {
+    format!(
+        "{:.1}%{}",
+        100.0 * o.threshold,
+        if o.threshold_set_by_scenario { "*" } else { "" }
+    )
+}
+
+/// What an objective grades: the RMS of its reference (the commanded or prescribed motion or
+/// force), in the scenario's units where it has them.
+fn reference(o: &Objective) -> String {
+    match &o.task {
+        Some(t) => format!("{:.2} {}", t.reference_rms, t.units),
+        None if o.units == "rad" => format!("{:.2} mrad", 1e3 * o.truth.reference_rms),
+        None => format!("{:.2} {}", o.truth.reference_rms, o.units),
+    }
+}
+
+/// One row per experiment and profile: Jn over the true inertia per controlled joint, the
+/// largest wall and hand forces, the worst current saturation of a graded window, re-contacts
+/// and their worst peak, the safety outcome and the experiment's verdict.
+pub fn conditions_table(reports: &[(&str, &VerifyReport)]) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{:<10} {:<9} {:<24} {:>7} {:>7} {:<22} {:<18} {:<7} safety",
+        "experiment",
+        "profile",
+        "Jn/J",
+        "wall N",
+        "hand N",
+        "worst saturation",
+        "re-contacts",
+        "verdict"
+    );
+    let Some((_, first)) = reports.first() else {
+        return s;
+    };
+    for e in &first.experiments {
+        for (tag, rep) in reports {
+            let Some(x) = rep.experiments.iter().find(|x| x.experiment == e.experiment) else {
+                continue;
+            };
+            let jn: Vec<String> = x
+                .inertia
+                .iter()
+                .map(|r| {
+                    format!(
+                        "{} {:.2}",
+                        r.joint
+                            .strip_prefix("joint_")
+                            .and_then(|j| j.split('_').next())
+                            .unwrap_or(&r.joint),
+                        r.jn / r.j
+                    )
+                })
+                .collect();
+            let sat = x
+                .worst_saturation
+                .as_ref()
+                .filter(|w| w.fraction > 0.0)
+                .map(|w| {
+                    format!(
+                        "{:.1}% {} {}",
+                        100.0 * w.fraction,
+                        w.joint.strip_prefix("joint_").unwrap_or(&w.joint),
+                        w.window
+                    )
+                })
+                .unwrap_or_else(|| "0".into());
+            let rc = if x.wall_recontacts + x.operator_recontacts == 0 {
+                "0".to_string()
+            } else {
+                format!(
+                    "{} ({:.0} N peak)",
+                    x.wall_recontacts + x.operator_recontacts,
+                    x.recontact_peak_n
+                )
+            };
+            let _ = writeln!(
+                s,
+                "{:<10} {:<9} {:<24} {:>7.0} {:>7.0} {:<22} {:<18} {:<7} {}",
+                x.experiment,
+                tag,
+                jn.join(", "),
+                x.max_wall_force_n,
+                x.max_operator_force_n,
+                sat,
+                rc,
+                if x.passed { "pass" } else { "FAIL" },
+                x.safety
+            );
+        }
+    }
+    s
+}
+
+/// Why each failing experiment of `rep` failed, a line per reason.
+fn failure_lines(tag: &str, rep: &VerifyReport) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    for e in rep.experiments.iter().filter(|e| !e.passed) {
+        for f in &e.failures {
+            let _ = writeln!(s, "{tag} {} fails: {}", e.experiment, f.what);
+        }
+    }
+    s
+}
+
 impl VerifyReport {
-    /// The table: one row per objective (truth-graded), the experiment's forces and safety
-    /// outcome on its first row.
+    /// The tables: one row per objective (truth-graded, the estimate beside it, the reference
+    /// it grades), then the experiments' conditions ([`conditions_table`]) and why each
+    /// failing experiment failed.
     pub fn table(&self) -> String {
         use std::fmt::Write;
         let mut s = String::new();
         let _ = writeln!(
             s,
-            "{:<10} {:<44} {:>12} {:>8} {:>8} {:>6} {:<7} {:>7} {:>7}  safety",
-            "experiment",
-            "objective",
-            "reference",
-            "truth",
-            "estimate",
-            "limit",
-            "verdict",
-            "wall N",
-            "hand N"
+            "{:<10} {:<52} {:>12} {:>8} {:>8} {:>6} {:<10}",
+            "experiment", "objective", "reference", "truth", "estimate", "limit", "verdict"
         );
         for e in &self.experiments {
             if let Some(err) = &e.error
@@ -292,50 +472,48 @@ impl VerifyReport {
                 continue;
             }
             for (i, o) in e.objectives.iter().enumerate() {
-                let objective = o.name.strip_prefix("joint_").unwrap_or(&o.name);
-                let (wall, hand, safety) = if i == 0 {
-                    (
-                        format!("{:.0}", e.max_wall_force_n),
-                        format!("{:.0}", e.max_operator_force_n),
-                        e.safety.as_str(),
-                    )
-                } else {
-                    (String::new(), String::new(), "")
-                };
-                // What the objective grades: the RMS of its reference (the commanded or
-                // prescribed motion or force), in the scenario's units where it has them.
-                let reference = match &o.task {
-                    Some(t) => format!("{:.2} {}", t.reference_rms, t.units),
-                    None if o.units == "rad" => format!("{:.1} mrad", 1e3 * o.truth.reference_rms),
-                    None => format!("{:.2} {}", o.truth.reference_rms, o.units),
-                };
                 let _ = writeln!(
                     s,
-                    "{:<10} {:<44} {:>12} {:>8} {:>8} {:>5.1}% {:<7} {:>7} {:>7}  {}",
+                    "{:<10} {:<52} {:>12} {:>8} {:>8} {:>6} {:<10}",
                     if i == 0 { e.experiment.as_str() } else { "" },
-                    objective,
-                    reference,
+                    o.label(),
+                    reference(o),
                     percent(o.truth.relative_rms_error),
                     percent(o.estimate.relative_rms_error),
-                    100.0 * o.threshold,
+                    limit(o),
                     o.verdict.label(),
-                    wall,
-                    hand,
-                    safety
                 );
+                for b in &o.blind {
+                    let _ = writeln!(
+                        s,
+                        "{:<10}   blind {:.2} %: {}",
+                        "",
+                        100.0 * b.relative,
+                        b.cause
+                    );
+                }
             }
             if let Some(err) = &e.error {
                 let _ = writeln!(s, "{:<10} error: {err}", "");
             }
         }
+        let _ = writeln!(s);
+        s.push_str(&conditions_table(&[("", self)]));
+        s.push_str(&failure_lines("", self));
         let _ = writeln!(s, "{}", self.count_line());
         s
     }
 
-    /// "9 of 9 experiments pass; objectives: 37 pass, 0 fail".
+    /// "9 of 9 experiments pass; objectives: 37 pass, 0 fail, 0 not graded".
     fn count_line(&self) -> String {
+        let not_graded = self
+            .experiments
+            .iter()
+            .flat_map(|e| &e.objectives)
+            .filter(|o| o.verdict == Verdict::NotGraded)
+            .count();
         format!(
-            "{} of {} experiments pass; objectives: {} pass, {} fail",
+            "{} of {} experiments pass; objectives: {} pass, {} fail, {not_graded} not graded",
             self.experiments.iter().filter(|e| e.passed).count(),
             self.experiments.len(),
             self.objectives_passed,

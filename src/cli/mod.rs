@@ -23,7 +23,8 @@ pub struct Cli {
 /// The subcommands of `patwin`.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run a scenario headless and record it as MCAP (exit 3 when a safety limit tripped).
+    /// Run a scenario headless and record it as MCAP; exit 0 when it passes as an experiment,
+    /// 2 when its verdict fails, 3 on an unexpected protective stop, 1 on an error.
     Run(run::RunArgs),
     /// Validate scenarios and the robot files they name, without running.
     Check(check::CheckArgs),
@@ -38,7 +39,8 @@ pub enum Command {
     /// at a posture the tool pose, gravity torques and mass-matrix diagonal.
     Inspect(inspect::InspectArgs),
     /// The paper's nine experiments in parallel, every objective graded from the twin's truth
-    /// against its threshold: one table, exit 2 if any fails.
+    /// against its fixed limit, stops, saturation and re-contacts counted: one table, exit 2 if
+    /// any experiment fails.
     Verify(verify::VerifyArgs),
     /// Many runs of a scenario over axes of its fields, on every core or as a Slurm job
     /// array's shards; `sweep collect` merges the shards, `sweep plot` draws the results.

@@ -88,13 +88,30 @@ pub fn interrupt_flag() -> Arc<AtomicBool> {
     .clone()
 }
 
-/// Exit code of a run: 0 completed, 3 protective stop, 1 diverged or failed, 130 interrupted.
+/// Exit code of a run when the experiment passed.
+pub const EXIT_PASS: i32 = 0;
+/// Exit code of an error: bad input, a failed output, a divergence.
+pub const EXIT_ERROR: i32 = 1;
+/// Exit code of a run that ended but failed as an experiment: an objective over its limit or
+/// not graded, current saturation, an unexpected re-contact (and `verify`: any experiment).
+pub const EXIT_VERDICT_FAILED: i32 = 2;
+/// Exit code of a run that a protective stop the scenario does not expect ended.
+pub const EXIT_SAFETY_STOP: i32 = 3;
+/// Exit code after Ctrl-C (SIGINT/SIGTERM).
+pub const EXIT_INTERRUPTED: i32 = 130;
+
+/// Exit code of a run: [`EXIT_PASS`] when it passed as an experiment, [`EXIT_SAFETY_STOP`] for
+/// an unexpected protective stop, [`EXIT_VERDICT_FAILED`] for any other failure of the
+/// verdict, [`EXIT_ERROR`] when it diverged or failed, [`EXIT_INTERRUPTED`] on Ctrl-C.
 pub fn exit_code(summary: &Summary) -> i32 {
     match summary.ending {
-        Ending::Completed => 0,
-        Ending::ProtectiveStop => 3,
-        Ending::Interrupted => 130,
-        Ending::Diverged(_) | Ending::Failed(_) => 1,
+        Ending::Interrupted => EXIT_INTERRUPTED,
+        Ending::Diverged(_) | Ending::Failed(_) => EXIT_ERROR,
+        Ending::Completed | Ending::ProtectiveStop if summary.unexpected_stop() => {
+            EXIT_SAFETY_STOP
+        }
+        Ending::Completed | Ending::ProtectiveStop if summary.passed() => EXIT_PASS,
+        Ending::Completed | Ending::ProtectiveStop => EXIT_VERDICT_FAILED,
     }
 }
 
@@ -296,6 +313,17 @@ fn report(args: &RunArgs, summary: &Summary) -> anyhow::Result<i32> {
             }
         }
         Ending::Completed => {}
+    }
+    if matches!(summary.ending, Ending::Completed | Ending::ProtectiveStop)
+        && let Some(first) = summary.failures.first()
+    {
+        eprintln!(
+            "verdict: {}: FAIL ({} reason{}): {}",
+            args.scenario.display(),
+            summary.failures.len(),
+            if summary.failures.len() == 1 { "" } else { "s" },
+            first.what
+        );
     }
     Ok(exit_code(summary))
 }

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 pub use commands::{CommandError, CommandGenerator};
 pub use realism::{Profile, Realism, RealismSpec};
 pub use setup::Setup;
-pub use spec::Scenario;
+pub use spec::{ContactBody, ObjectiveThreshold, Scenario, VerdictSpec};
 pub use task_space::{TaskMap, TaskSpace};
 
 /// A problem with a scenario: one line naming the file and the field.

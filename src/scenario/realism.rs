@@ -134,7 +134,8 @@ pub struct RealismSpec {
     /// Flexible gears; absent: the profile's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub flexibility: Option<FlexibilitySpec>,
-    /// Errors of the controller's nominal model; absent: the profile's.
+    /// Errors of the controller's nominal model; each field given overrides only that error,
+    /// the others stay the profile's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model_error: Option<ModelErrorSpec>,
 }
@@ -294,7 +295,8 @@ impl RealismSpec {
                 Some(p) => p
                     .values(n)
                     .map_err(|r| field(&format!("model_error.{name}"), r))?,
-                None if real && self.model_error.is_none() => vec![realistic; n],
+                // A field overrides only itself: the profile's other errors stay.
+                None if real => vec![realistic; n],
                 None => vec![0.0; n],
             };
             match v

@@ -401,18 +401,18 @@ impl Setup {
             ));
         }
         let objective_names = crate::sim::objectives::objective_names(c.control_type, &c.joints);
-        for (k, b) in v.bounds.iter().enumerate() {
-            if !(b.relative > 0.0 && b.relative <= 1.0) {
+        for (k, b) in v.objectives.iter().enumerate() {
+            if !(b.threshold > 0.0 && b.threshold <= 1.0) {
                 errs.push(err(
-                    &format!("verdict.bounds[{k}].relative"),
-                    format!("{} must be in (0, 1]", b.relative),
+                    &format!("verdict.objectives[{k}].threshold"),
+                    format!("{} must be in (0, 1]", b.threshold),
                 ));
             }
             if !objective_names.iter().any(|n| n.starts_with(&b.objective))
                 || b.objective.is_empty()
             {
                 errs.push(err(
-                    &format!("verdict.bounds[{k}].objective"),
+                    &format!("verdict.objectives[{k}].objective"),
                     format!(
                         "'{}' names no objective of this scenario ({})",
                         b.objective,
@@ -425,14 +425,8 @@ impl Setup {
                 && w != "event"
             {
                 errs.push(err(
-                    &format!("verdict.bounds[{k}].window"),
+                    &format!("verdict.objectives[{k}].window"),
                     format!("'{w}' must be \"steady\" or \"event\""),
-                ));
-            }
-            if b.why.trim().is_empty() {
-                errs.push(err(
-                    &format!("verdict.bounds[{k}].why"),
-                    "a bound other than the threshold needs its derivation".to_string(),
                 ));
             }
         }

@@ -55,23 +55,35 @@ pub struct Scenario {
     pub verdict: VerdictSpec,
 }
 
-/// Thresholds of the verdict: relative RMS errors graded from the truth.
+/// The verdict: the threshold every objective is graded against (relative RMS error, from
+/// the truth), and what the scenario expects to happen (a protective stop, a re-contact).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VerdictSpec {
     /// Relative RMS error every objective must stay within (default 0.05).
     #[serde(default = "default_threshold")]
     pub threshold: f64,
-    /// Objectives for which physics sets a larger bound, each with its derivation.
-    #[serde(default)]
-    pub bounds: Vec<BoundSpec>,
+    /// Thresholds the scenario sets for particular objectives, explicitly: the tables mark
+    /// them "set by the scenario". Nothing derives them from the run.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub objectives: Vec<ObjectiveThreshold>,
+    /// The scenario's point is that a safety limit trips (`position`): the stop does not fail
+    /// the experiment, and its absence does.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub expect_protective_stop: bool,
+    /// Bodies whose lift-off and re-contact with the arm the scenario expects ("wall",
+    /// "operator"); any other re-contact fails the experiment.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub expect_recontact: Vec<ContactBody>,
 }
 
 impl Default for VerdictSpec {
     fn default() -> Self {
         Self {
             threshold: default_threshold(),
-            bounds: Vec::new(),
+            objectives: Vec::new(),
+            expect_protective_stop: false,
+            expect_recontact: Vec::new(),
         }
     }
 }
@@ -80,19 +92,28 @@ fn default_threshold() -> f64 {
     crate::sim::objectives::DEFAULT_THRESHOLD
 }
 
-/// A bound other than the default threshold, for the objectives whose names start with
-/// `objective` (e.g. "joint_3_u periodic impedance": both its windows).
+/// A body the arm touches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ContactBody {
+    Wall,
+    Operator,
+}
+
+/// A threshold the scenario sets for the objectives whose names start with `objective` (e.g.
+/// "joint_3_u periodic impedance": both its windows).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct BoundSpec {
+pub struct ObjectiveThreshold {
     pub objective: String,
-    /// "steady" or "event": the window the bound is for; absent: both.
+    /// "steady" or "event": the window it is for; absent: both.
     #[serde(default)]
     pub window: Option<String>,
     /// Relative RMS error (0-1].
-    pub relative: f64,
-    /// Why physics allows no less (shown in the summary).
-    pub why: String,
+    pub threshold: f64,
+    /// Why (shown in the summary).
+    #[serde(default)]
+    pub why: Option<String>,
 }
 
 fn default_ts() -> f64 {

@@ -168,21 +168,27 @@ impl Signals {
 
 /// Pass or fail of an objective graded from the truth.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "snake_case")]
 pub enum Verdict {
     Pass,
     Fail,
-    /// No reference to compare the error with (nothing commanded, no impedance gains).
-    Ungraded,
+    /// The reference's RMS is below its floor ([`REFERENCE_FLOOR_RAD`],
+    /// [`REFERENCE_FLOOR_N_M`]): the experiment did not show this objective. Not a pass: it
+    /// fails the experiment.
+    NotGraded,
+    /// The window was too short to grade ([`MIN_WINDOW_S`]): an event cut by a protective
+    /// stop. No verdict of its own; the stop is judged as a condition of the run.
+    Short,
 }
 
 impl Verdict {
-    /// "pass", "FAIL" or "-" for tables.
+    /// "pass", "FAIL", "NOT GRADED" or "-" for tables.
     pub fn label(self) -> &'static str {
         match self {
             Verdict::Pass => "pass",
             Verdict::Fail => "FAIL",
-            Verdict::Ungraded => "-",
+            Verdict::NotGraded => "NOT GRADED",
+            Verdict::Short => "-",
         }
     }
 }
@@ -219,7 +225,14 @@ pub struct Objective {
     /// 0.5 s).
     pub window: String,
     pub from_s: f64,
+    /// The window's real end: the last graded tick (earlier than `planned_until_s` when a
+    /// protective stop cut it).
     pub until_s: f64,
+    /// The window's end as the scenario planned it.
+    pub planned_until_s: f64,
+    /// True when the run stopped grading before `planned_until_s` (a protective stop, a
+    /// divergence).
+    pub cut_short: bool,
     /// Time graded (s): the window without the settling after event edges and without what
     /// came after a protective stop. Below [`MIN_WINDOW_S`] there is no verdict.
     pub graded_s: f64,
@@ -234,16 +247,63 @@ pub struct Objective {
     pub truth: Grade,
     /// Graded from the controller's estimates (what the controller believes it achieved).
     pub estimate: Grade,
-    /// Relative RMS error the truth must stay within.
+    /// Relative RMS error the truth must stay within: the scenario's `verdict.threshold`, or a
+    /// threshold the scenario sets for this objective (`threshold_set_by_scenario`). Never
+    /// derived from the run.
     pub threshold: f64,
-    /// Why the threshold differs from the default, where it does.
+    /// True when the scenario set this objective's threshold explicitly
+    /// (`verdict.objectives`); the tables mark it "set by the scenario".
+    pub threshold_set_by_scenario: bool,
+    /// The scenario's reason for its own threshold, if it gave one.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub threshold_why: Option<String>,
+    /// The floor below which the reference's RMS leaves the objective not graded (`units`).
+    pub reference_floor: f64,
+    /// What the truth sees and no estimate can (a wrong torque constant, a flexible gear),
+    /// each with the share of the reference it accounts for: why truth and estimate part.
+    /// Diagnostics only: they never move the limit.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub blind: Vec<BlindSpot>,
     pub verdict: Verdict,
     /// "rad" or "N m".
     pub units: &'static str,
     /// The truth's errors along the tool's arc (mm or N), for commands stated along an arc.
     pub task: Option<TaskError>,
+}
+
+/// An error the controller's estimates cannot see, and how much of the reference it accounts
+/// for, computed from the physics the twin knows.
+#[derive(Debug, Clone, Serialize)]
+pub struct BlindSpot {
+    /// e.g. "the encoder reads the rotor: the link yields f/k more than the controller sees".
+    pub cause: String,
+    /// Relative RMS error this alone would put between truth and estimate (at most, by the
+    /// triangle inequality).
+    pub relative: f64,
+}
+
+impl Objective {
+    /// Truth's relative error minus the estimate's: what the controller does not see.
+    pub fn blind_gap(&self) -> Option<f64> {
+        Some(self.truth.relative_rms_error? - self.estimate.relative_rms_error?)
+    }
+
+    /// The window as the tables show it: the name, with the real end of a window a
+    /// protective stop cut short.
+    pub fn label(&self) -> String {
+        let short = self.name.strip_prefix("joint_").unwrap_or(&self.name);
+        if self.window == "event" && self.cut_short {
+            let base = short.split(" (event").next().unwrap_or(short);
+            format!(
+                "{base} (event {:.1}-{:.2} s, cut by the stop)",
+                self.from_s, self.until_s
+            )
+        } else if self.window == "steady" && self.cut_short {
+            format!("{short} (to {:.2} s, cut by the stop)", self.until_s)
+        } else {
+            short.to_string()
+        }
+    }
 }
 
 /// An objective's errors in task units.
@@ -257,8 +317,19 @@ pub struct TaskError {
 }
 
 /// RMS of a reference below which it counts as zero (rad or N m): a command that holds
-/// still.
+/// still, graded against its fallback reference instead.
 const ZERO_REFERENCE: f64 = 1e-9;
+
+/// Angle objectives whose reference's RMS is below this (rad) are not graded. 5 % of 1 mrad is
+/// 50 µrad: about 0.01-0.02 mm at the tool, 12 counts of joint 1's encoder at the link
+/// (2π/(8192·192) = 4 µrad) and of the order of the gear's deflection under a few N m. Below
+/// it, what is graded is the twin's sensing and friction, not the controller's objective.
+pub const REFERENCE_FLOOR_RAD: f64 = 1e-3;
+
+/// Force objectives whose reference's RMS is below this (N m) are not graded. 5 % of 1 N m is
+/// 0.05 N m, below the RTOB's own error on this arm (the controller's friction model is off by
+/// 10 % of a Coulomb friction of 0.3-7.7 N m): below it, the grade is the observer's error.
+pub const REFERENCE_FLOOR_N_M: f64 = 1.0;
 
 #[derive(Debug, Clone, Default)]
 struct Acc {
@@ -311,21 +382,6 @@ impl Acc {
         };
         (grade, still)
     }
-}
-
-/// Widens `threshold` by `room` (relative) for an error no estimate can see, and adds
-/// `reason` with the sum to `why`.
-fn widen(threshold: &mut f64, why: &mut Option<String>, room: f64, reason: String) {
-    let base = *threshold;
-    *threshold = base + room;
-    let before = why.take().map(|w| format!("{w}; ")).unwrap_or_default();
-    *why = Some(format!(
-        "{before}{reason}, {:.1} % of the reference, which no estimate can see; limit = {:.1} % + \
-         {:.1} %",
-        100.0 * room,
-        100.0 * base,
-        100.0 * room
-    ));
 }
 
 /// How a tracker's reference is formed.
@@ -384,16 +440,17 @@ struct Tracker {
     sources: [Source; 2],
 }
 
-/// A bound other than the threshold, with its derivation.
+/// A threshold the scenario sets for some objectives, explicitly (`verdict.objectives`).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Bound {
+pub struct ThresholdOverride {
     /// Applies to the objectives whose names start with this.
     pub objective: String,
     /// "steady" or "event"; `None`: both.
     pub window: Option<String>,
     /// Relative RMS error.
-    pub relative: f64,
-    pub why: String,
+    pub threshold: f64,
+    /// The scenario's reason, if given.
+    pub why: Option<String>,
 }
 
 /// Gains an impedance objective needs: (Jv, Dv, Kv).
@@ -419,17 +476,17 @@ pub struct EvaluatorSpec<'a> {
     pub arc_radius: Option<f64>,
     /// Relative RMS error an objective must stay within ...
     pub threshold: f64,
-    /// ... unless one of these bounds is for it.
-    pub bounds: &'a [Bound],
+    /// ... unless the scenario sets one of these for it.
+    pub overrides: &'a [ThresholdOverride],
     /// Relative error of the controller's torque constant per controlled joint, Ktn/Kt − 1
     /// (empty: none). The RTOB reads the motor torque through Ktn, so a force it holds exactly
     /// is off by about this fraction of itself, and so is the motion f/Hv an impedance yields
-    /// by: a force objective's limit grows by |δ|·RMS(f)/RMS(reference), an impedance's by
-    /// |δ|·RMS(f/Hv)/RMS(reference): the triangle inequality's share of what no estimate sees.
+    /// by: reported as a [`BlindSpot`] of |δ|·RMS(f)/RMS(reference), never as room.
     pub torque_constant_error: &'a [f64],
     /// The gear's compliance 1/k (rad/(N m)) per controlled joint (0 or empty: rigid). The
     /// encoder reads the rotor, so under a force f the link yields f/k more than any estimate
-    /// sees: impedance objectives get room RMS(f)/k over RMS(reference).
+    /// sees: reported for impedance and position objectives as a [`BlindSpot`] of
+    /// RMS(f)/k/RMS(reference).
     pub gear_compliance: &'a [f64],
 }
 
@@ -443,7 +500,7 @@ pub struct Evaluator {
     events: Vec<[f64; 2]>,
     ts: f64,
     threshold: f64,
-    bounds: Vec<Bound>,
+    overrides: Vec<ThresholdOverride>,
     torque_constant_error: Vec<f64>,
     gear_compliance: Vec<f64>,
     steady_from: f64,
@@ -513,7 +570,7 @@ impl Evaluator {
             events: spec.events.to_vec(),
             ts: spec.ts,
             threshold: spec.threshold,
-            bounds: spec.bounds.to_vec(),
+            overrides: spec.overrides.to_vec(),
             torque_constant_error: spec.torque_constant_error.to_vec(),
             gear_compliance: spec.gear_compliance.to_vec(),
             steady_from: spec.steady_from,
@@ -629,72 +686,33 @@ impl Evaluator {
                     tr.part.name(),
                     tr.kind.name()
                 );
-                let (mut threshold, mut why) = self
-                    .bounds
+                let (threshold, why, set_by_scenario) = self
+                    .overrides
                     .iter()
                     .find(|b| {
                         name.starts_with(b.objective.as_str())
                             && b.window.as_deref().is_none_or(|w| w == *window)
                     })
-                    .map(|b| (b.relative, Some(b.why.clone())))
-                    .unwrap_or((self.threshold, None));
-                let delta = self
-                    .torque_constant_error
-                    .get(tr.joint)
-                    .copied()
-                    .unwrap_or(0.0);
+                    .map(|b| (b.threshold, b.why.clone(), true))
+                    .unwrap_or((self.threshold, None, false));
+                let floor = if force {
+                    REFERENCE_FLOOR_N_M
+                } else {
+                    REFERENCE_FLOOR_RAD
+                };
                 let acc = &tr.sources[0].windows[w];
-                let graded = truth.reference_rms > ZERO_REFERENCE;
-                if (force || tr.kind == Kind::Impedance) && delta != 0.0 && graded {
-                    // |e_truth| ≤ |e_estimate| + |δ·f| (RMS, triangle inequality).
-                    let f_rms = acc.rms(acc.sig_sq);
-                    let what = if force {
-                        format!(
-                            "the force it holds {:.1} % off ({:.3} N m RMS)",
-                            100.0 * delta.abs(),
-                            f_rms
-                        )
-                    } else {
-                        format!(
-                            "the force {:.1} % off, so the motion f/Hv it yields by is off as much \
-                             ({:.3} mrad RMS)",
-                            100.0 * delta.abs(),
-                            1e3 * f_rms
-                        )
-                    };
-                    widen(
-                        &mut threshold,
-                        &mut why,
-                        delta.abs() * f_rms / truth.reference_rms,
-                        format!(
-                            "the controller's torque constant is {:+.1} % off the truth: the RTOB \
-                             reads {what}",
-                            100.0 * delta
-                        ),
-                    );
-                }
-                let compliance = self.gear_compliance.get(tr.joint).copied().unwrap_or(0.0);
-                if tr.kind == Kind::Impedance && compliance > 0.0 && graded {
-                    let f_rms = acc.rms(acc.force_sq);
-                    widen(
-                        &mut threshold,
-                        &mut why,
-                        compliance * f_rms / truth.reference_rms,
-                        format!(
-                            "the gear between the encoder (on the rotor) and the link is a spring \
-                             of {:.0} N m/rad: under the graded force ({:.3} N m RMS) the link \
-                             yields {:.3} mrad RMS more than the rotor",
-                            1.0 / compliance,
-                            f_rms,
-                            1e3 * compliance * f_rms
-                        ),
-                    );
-                }
+                let blind = if truth.reference_rms > ZERO_REFERENCE {
+                    self.blind_spots(tr, acc, truth.reference_rms)
+                } else {
+                    Vec::new()
+                };
                 let graded_s = tr.sources[0].windows[w].n as f64 * self.ts;
-                let verdict = match (reference, truth.relative_rms_error) {
-                    _ if graded_s < MIN_WINDOW_S => Verdict::Ungraded,
-                    (Reference::None, _) | (_, None) => Verdict::Ungraded,
-                    (_, Some(r)) if r <= threshold => Verdict::Pass,
+                let verdict = match truth.relative_rms_error {
+                    _ if graded_s < MIN_WINDOW_S => Verdict::Short,
+                    _ if reference == Reference::None || truth.reference_rms < floor => {
+                        Verdict::NotGraded
+                    }
+                    Some(r) if r <= threshold => Verdict::Pass,
                     _ => Verdict::Fail,
                 };
                 out.push(Objective {
@@ -705,6 +723,8 @@ impl Evaluator {
                     window: window.to_string(),
                     from_s: *from,
                     until_s: until.min(self.last_t.max(*from)),
+                    planned_until_s: *until,
+                    cut_short: self.last_t + 1.5 * self.ts < *until,
                     graded_s,
                     rms_error: truth.rms_error,
                     max_error: truth.max_error,
@@ -722,12 +742,63 @@ impl Evaluator {
                     truth,
                     estimate,
                     threshold,
+                    threshold_set_by_scenario: set_by_scenario,
                     threshold_why: why,
+                    reference_floor: floor,
+                    blind,
                     verdict,
                     units: if force { "N m" } else { "rad" },
                 });
             }
         }
+        out
+    }
+
+    /// What the truth sees and the estimates cannot, for one tracker's window: the share of
+    /// the reference (RMS `reference`) each blind error accounts for.
+    fn blind_spots(&self, tr: &Tracker, acc: &Acc, reference: f64) -> Vec<BlindSpot> {
+        let mut out = Vec::new();
+        let delta = self
+            .torque_constant_error
+            .get(tr.joint)
+            .copied()
+            .unwrap_or(0.0);
+        let force = tr.kind == Kind::Force;
+        if (force || tr.kind == Kind::Impedance) && delta != 0.0 {
+            // |e_truth| ≤ |e_estimate| + |δ·f| (RMS, triangle inequality).
+            let f_rms = acc.rms(acc.sig_sq);
+            let what = if force {
+                format!("the force it holds {:.1} % off", 100.0 * delta.abs())
+            } else {
+                format!(
+                    "the force {:.1} % off, and so the motion f/Hv it yields by ({:.3} mrad RMS)",
+                    100.0 * delta.abs(),
+                    1e3 * f_rms
+                )
+            };
+            out.push(BlindSpot {
+                cause: format!(
+                    "the controller's torque constant is {:+.1} % off the truth: the RTOB reads \
+                     {what}",
+                    100.0 * delta
+                ),
+                relative: delta.abs() * f_rms / reference,
+            });
+        }
+        let compliance = self.gear_compliance.get(tr.joint).copied().unwrap_or(0.0);
+        if !force && compliance > 0.0 {
+            let f_rms = acc.rms(acc.force_sq);
+            out.push(BlindSpot {
+                cause: format!(
+                    "the encoder reads the rotor: through the {:.0} N m/rad gear the link yields \
+                     f/k = {:.3} mrad RMS more than the controller sees",
+                    1.0 / compliance,
+                    1e3 * compliance * f_rms
+                ),
+                relative: compliance * f_rms / reference,
+            });
+        }
+        out.retain(|b| b.relative >= 1e-4);
         out
     }
 

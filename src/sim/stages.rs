@@ -9,6 +9,7 @@ use crate::contact::ContactForces;
 use crate::control::{Commands, JointInput, JointTick};
 use crate::scenario::Setup;
 use crate::sim::VELOCITY_MARGIN;
+use crate::sim::conditions::{ContactHistory, SaturationMonitor};
 use crate::sim::objectives::{self, Evaluator, EvaluatorSpec, Signals};
 use crate::sim::summary::Ending;
 use crate::sim::truth::{EstimatorGrader, TruthObserver};
@@ -33,6 +34,11 @@ pub(super) struct Stages {
     pub truth: Option<TruthObserver>,
     pub estimator_grader: EstimatorGrader,
     pub saturated_ticks: Vec<u64>,
+    /// Current saturation per graded window's span.
+    pub saturation: SaturationMonitor,
+    /// The wall's and the operator's contacts with the arm (lift-offs, re-contacts).
+    pub wall_contact: ContactHistory,
+    pub operator_contact: ContactHistory,
     pub max_wall: f64,
     pub max_op: f64,
     /// The commanded tool position at the start of the run (m, world).
@@ -75,14 +81,14 @@ impl Stages {
             .collect();
         let theta0: Vec<f64> = setup.controlled.iter().map(|&j| setup.q0[j]).collect();
         let preload = setup.commands.preload().to_vec();
-        let bounds: Vec<objectives::Bound> = s
+        let overrides: Vec<objectives::ThresholdOverride> = s
             .verdict
-            .bounds
+            .objectives
             .iter()
-            .map(|b| objectives::Bound {
+            .map(|b| objectives::ThresholdOverride {
                 objective: b.objective.clone(),
                 window: b.window.clone(),
-                relative: b.relative,
+                threshold: b.threshold,
                 why: b.why.clone(),
             })
             .collect();
@@ -101,7 +107,7 @@ impl Stages {
             events: &s.events_s,
             arc_radius: setup.commands.arc_radius(),
             threshold: s.verdict.threshold,
-            bounds: &bounds,
+            overrides: &overrides,
             torque_constant_error: &per_controlled(&|j| setup.realism.torque_constant_error[j]),
             gear_compliance: &per_controlled(&|j| {
                 setup.twin.params().joints[j]
@@ -137,6 +143,9 @@ impl Stages {
             truth: TruthObserver::new(pasf, ts, m).ok(),
             estimator_grader: EstimatorGrader::new(m, steady_from, &s.events_s),
             saturated_ticks: vec![0; n],
+            saturation: SaturationMonitor::new(steady_from, setup.duration_s, &s.events_s, n),
+            wall_contact: ContactHistory::default(),
+            operator_contact: ContactHistory::default(),
             max_wall: 0.0,
             max_op: 0.0,
             tool_start: setup.commands.tool_command(),
@@ -228,12 +237,18 @@ impl Stages {
     /// Actuate: the currents to the drives; counts the joints at their current limit.
     pub fn actuate(&mut self, setup: &mut Setup) {
         setup.twin.set_currents(&self.currents);
+        if setup.twin.is_stopped() {
+            return;
+        }
+        let current = &setup.twin.state().current;
+        let limits = &self.current_limits;
+        let at_limit = |j: usize| current[j].abs() >= limits[j];
         for (j, count) in self.saturated_ticks.iter_mut().enumerate() {
-            let i = setup.twin.state().current[j];
-            if !setup.twin.is_stopped() && i.abs() >= self.current_limits[j] {
+            if at_limit(j) {
                 *count += 1;
             }
         }
+        self.saturation.push(setup.twin.time(), at_limit);
     }
 
     /// Step: the environment moves (the operator along its path), the physics steps.
@@ -250,6 +265,11 @@ impl Stages {
         self.forces = setup.environment.forces();
         self.max_wall = self.max_wall.max(self.forces.wall_n);
         self.max_op = self.max_op.max(self.forces.operator_n);
+        if !setup.twin.is_stopped() {
+            let t = setup.twin.time();
+            self.wall_contact.push(t, self.forces.wall_n);
+            self.operator_contact.push(t, self.forces.operator_n);
+        }
         let mut ending = trip.map(|_| Ending::ProtectiveStop);
         let st = setup.twin.state();
         if !setup.twin.is_finite() {

@@ -4,6 +4,7 @@
 use serde::Serialize;
 
 use crate::contact::{ForceLimit, Trip};
+use crate::sim::conditions::{ContactHistory, WindowSaturation};
 use crate::sim::objectives::{Objective, Verdict, percent};
 
 /// How a run ended.
@@ -20,6 +21,37 @@ pub enum Ending {
     Interrupted,
     /// An error stopped the run (e.g. the recording failed).
     Failed(String),
+}
+
+/// Why an experiment failed: a category a program can match on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FailureKind {
+    /// An objective over its limit.
+    Objective,
+    /// An objective whose reference was below its floor: the experiment did not show it.
+    NotGraded,
+    /// No objective was graded at all.
+    NoObjectives,
+    /// A protective stop the scenario did not expect (or an expected one that did not come).
+    ProtectiveStop,
+    /// A joint's current at its limit for more than [`crate::sim::conditions::SATURATION_LIMIT`]
+    /// of a graded window.
+    Saturation,
+    /// A lift-off and re-contact at the wall or the hand that the scenario did not expect.
+    Recontact,
+    /// The twin diverged.
+    Diverged,
+    /// The run did not end by itself (an error, Ctrl-C).
+    Ended,
+}
+
+/// One reason an experiment failed.
+#[derive(Debug, Clone, Serialize)]
+pub struct Failure {
+    pub kind: FailureKind,
+    /// What failed, in words: the objective's name or the condition, and the numbers.
+    pub what: String,
 }
 
 /// The safety limits in force.
@@ -85,6 +117,14 @@ pub struct Summary {
     pub objectives_note: Option<String>,
     /// Current saturation per joint (all joints, URDF order).
     pub saturation: Vec<JointSaturation>,
+    /// Current saturation per graded window (its whole span): the worst joint.
+    pub saturation_windows: Vec<WindowSaturation>,
+    /// The wall's contact with the arm: first contact, lift-offs, re-contacts and their peaks.
+    pub wall_contact: ContactHistory,
+    /// The operator's.
+    pub operator_contact: ContactHistory,
+    /// Why the run failed as an experiment; empty when it passed.
+    pub failures: Vec<Failure>,
     /// What a user must know: saturated joints, missing objectives.
     pub warnings: Vec<String>,
     pub recording: Option<RecordingSummary>,
@@ -135,10 +175,17 @@ impl Summary {
         (count(Verdict::Pass), count(Verdict::Fail))
     }
 
-    /// True when every graded objective passed and there was at least one.
+    /// True when the run passed as an experiment: at least one objective graded, none over
+    /// its limit or below its floor, and no failing condition (see [`Summary::failures`]).
     pub fn passed(&self) -> bool {
-        let (pass, fail) = self.verdict_counts();
-        pass > 0 && fail == 0
+        self.failures.is_empty()
+    }
+
+    /// True when the run ended in a protective stop the scenario did not expect.
+    pub fn unexpected_stop(&self) -> bool {
+        self.failures
+            .iter()
+            .any(|f| f.kind == FailureKind::ProtectiveStop && self.protective_stop.is_some())
     }
 
     /// A human-readable table.
@@ -232,9 +279,7 @@ impl Summary {
                     Some(t) => (t.rms_error, t.units),
                     None => (o.truth.rms_error, o.units),
                 };
-                let name = short_joint(&o.name)
-                    .replace("(event ", "(ev ")
-                    .replace(" s)", ")");
+                let name = o.label().replace("(event ", "(ev ").replace(" s)", ")");
                 let rms = if rms != 0.0 && rms.abs() < 0.01 {
                     format!("{rms:.2e}")
                 } else {
@@ -242,18 +287,63 @@ impl Summary {
                 };
                 let _ = writeln!(
                     s,
-                    " {:<38} {:>9} {:<3} {:>6} {:>6} {:>5.1}% {}",
+                    " {:<38} {:>9} {:<3} {:>6} {:>6} {:>5.1}%{} {}",
                     name,
                     rms,
                     units.replace("N m", "Nm"),
                     percent(o.truth.relative_rms_error),
                     percent(o.estimate.relative_rms_error),
                     100.0 * o.threshold,
+                    if o.threshold_set_by_scenario { "*" } else { " " },
                     o.verdict.label()
                 );
+                for b in &o.blind {
+                    let _ = writeln!(
+                        s,
+                        "{:>14}blind: {:.2} % of the reference: {}",
+                        "",
+                        100.0 * b.relative,
+                        b.cause
+                    );
+                }
             }
+            if self.objectives.iter().any(|o| o.threshold_set_by_scenario) {
+                let _ = writeln!(s, " * limit set by the scenario");
+            }
+        }
+        let mut line = |label: &str, text: &str| s.push_str(&fold(label, text, TABLE_WIDTH));
+        for (label, h) in [("wall", &self.wall_contact), ("operator", &self.operator_contact)] {
+            if !h.recontacts.is_empty() {
+                let first = &h.recontacts[0];
+                line(
+                    "re-contact",
+                    &format!(
+                        "{label}: {} (first at {:.4} s after {:.1} ms off, peak {:.1} N; worst \
+                         peak {:.1} N)",
+                        h.recontacts.len(),
+                        first.time_s,
+                        1e3 * first.gap_s,
+                        first.peak_n,
+                        h.worst_peak_n()
+                    ),
+                );
+            }
+        }
+        if self.failures.is_empty() {
+            let (pass, _) = self.verdict_counts();
+            line("verdict", &format!("PASS ({pass} objectives)"));
+        } else {
             let (pass, fail) = self.verdict_counts();
-            let _ = writeln!(s, "verdict      {pass} pass, {fail} fail");
+            line(
+                "verdict",
+                &format!(
+                    "FAIL ({pass} pass, {fail} fail, {} reasons)",
+                    self.failures.len()
+                ),
+            );
+            for f in &self.failures {
+                line("  fails", &f.what);
+            }
         }
         s
     }

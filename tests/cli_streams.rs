@@ -72,7 +72,8 @@ fn results_go_to_stdout() {
             "--no-record",
         ])
         .assert()
-        .success()
+        // 0.05 s grades nothing: the run worked, its verdict cannot say yes.
+        .code(2)
         .stdout(predicate::str::contains("pvaf"));
 }
 
@@ -156,7 +157,7 @@ fn a_duration_past_the_scenario_says_what_happens() {
             "--no-record",
         ])
         .assert()
-        .success()
+        .code(2)
         .stderr(predicate::str::contains(
             "runs past the scenario's duration_s",
         ));
@@ -209,9 +210,11 @@ fn the_run_summary_fits_80_columns() {
         .args(["run", &scenario("force"), "--duration", "6", "--no-record"])
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(0));
+    // Exit 2: the paper's force control fails its verdict (README, Verdicts); the table says so.
+    assert_eq!(out.status.code(), Some(2));
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("objectives"), "{text}");
+    assert!(text.contains("verdict      FAIL"), "{text}");
     for line in text.lines() {
         assert!(
             line.chars().count() <= 80,

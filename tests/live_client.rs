@@ -126,7 +126,8 @@ fn a_real_client_sees_the_recordings_values_at_the_rates_asked_for() {
     let doc = client(port, 2.0, &dir.join("client.json"));
     let out = run.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{err}");
+    // 3 s grades nothing: the run worked (exit 2 is the verdict's, not an error's).
+    assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("live: serving on ws://127.0.0.1:"), "{err}");
 
     // The scenario and the robot reach the late client at once.

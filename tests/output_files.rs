@@ -50,7 +50,8 @@ fn a_second_run_with_the_same_out_refuses_and_the_first_completes() {
     assert!(stderr.contains("same.mcap"), "{stderr}");
 
     let status = first.wait().unwrap();
-    assert_eq!(status.code(), Some(0));
+    // A short run grades nothing (exit 2, the verdict's code): it ran and wrote its file.
+    assert_eq!(status.code(), Some(2));
     // The first run's file is whole, and only its own: one scenario's metadata.
     let summary = summarize(&out).unwrap();
     assert!(summary.finalized);

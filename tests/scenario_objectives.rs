@@ -1,24 +1,27 @@
-//! The paper's nine experiments, every Table I objective graded from the twin's truth (true
-//! angle, true external torque from the engine's contacts through Jᵀ, a PASF outside the loop):
-//! both objectives of each P/A control and the one of each conventional control pass their
-//! threshold, in the steady window and in the aperiodic event, and each graded part carries
-//! real motion or force, so that nothing passes because there is nothing to grade.
+//! The paper's nine experiments as Table III gives them, every Table I objective graded from the
+//! twin's truth (true angle, true external torque from the engine's contacts through Jᵀ, a PASF
+//! outside the loop) against the fixed 5 % limit, with stops, saturation and re-contacts
+//! counted. Several fail, and the verdict must say which and why: each experiment's outcome
+//! under both profiles is pinned here to the README's table (experiment, failing objectives,
+//! failing conditions), so that a change that makes a failure pass (a loosened grader, a tuned
+//! scenario) or a pass fail shows up, and the README must be redone with it.
 //!
 //! The runs are shortened to 20 s: the paper's events at 36-38 s happen at 16-18 s, still
-//! three PASF periods after the switch at 10 s (`Scenario::shift_events`). Every experiment runs
-//! twice: under its own `realism` block (the `realistic` profile: delay, amplifier lag, static
-//! friction, flexible gears, truncating encoders, model errors) and under `ideal`.
+//! three PASF periods after the switch at 10 s (`Scenario::shift_events`). At 20 s the
+//! outcomes are those of the 40 s runs, except PFAV under `realistic`, whose periodic force
+//! (5.35 % at 40 s) is still within 5 % at 20 s.
 //!
-//! The threshold is 5 % relative RMS error. Where physics allows no less, the scenario carries a
-//! bound (`verdict.bounds`) and this file derives it in [`derived_bounds`]: a scenario whose
-//! bounds differ from the derivations here fails, so a bound cannot be loosened in a scenario
-//! without its derivation.
+//! PVAF's failure is the paper's own limitation, derived here from the transfer functions:
+//! the first-order PASF's interference through the stiff periodic position loop
+//! ([`pvaf_interference`]).
 
 mod common;
 
+use std::collections::BTreeSet;
+
 use common::*;
 use patwin::scenario::Profile;
-use patwin::sim::{Ending, Kind, Objective, Summary, Verdict};
+use patwin::sim::{FailureKind, Summary, Verdict};
 
 /// Runs a bundled experiment shortened to 20 s, without recording, under its own realism
 /// block or under `profile`.
@@ -31,19 +34,6 @@ fn graded(name: &str, profile: Option<Profile>) -> Summary {
     }
     let (summary, _) = run(s, name, None, 0);
     summary
-}
-
-/// The bounds other than the 5 % threshold, with their derivations: (experiment, objective
-/// name prefix, bound). None today: PVAF's PASF interference, which needed 9.1 % with Kf = 5,
-/// is 3.0 % with Kf = 15 ([`pvaf_interference_is_derived_and_below_the_threshold`]).
-fn derived_bounds() -> Vec<(&'static str, &'static str, f64)> {
-    Vec::new()
-}
-
-/// Rounds a derived bound up to three decimals after a 5 % allowance for what the quasi-static
-/// derivations leave out (the loops' own transients within a period).
-fn declared(derived: f64) -> f64 {
-    (1.05 * derived * 1000.0).ceil() / 1000.0
 }
 
 /// PVAF, aperiodic force over the steady window: the first-order PASF's interference through
@@ -61,9 +51,9 @@ fn declared(derived: f64) -> f64 {
 /// (r = 0.366 m) and Kf = 5: e1/c = 0.040, steady 0.0864 (measured 0.0863), which needed a
 /// bound of 9.1 %; Kf = 15 (the scenario now) gives e1/c = 0.014 and steady 0.030. An error in
 /// the derivation's inputs (ρ, Π, Ki, Kf, K) moves this number.
-fn pvaf_interference() -> f64 {
-    let s = load("pvaf");
-    let setup = patwin::scenario::Setup::build(s.clone(), &scenario_path("pvaf"), None).unwrap();
+fn pvaf_interference(name: &str) -> (f64, f64) {
+    let s = load(name);
+    let setup = patwin::scenario::Setup::build(s.clone(), &scenario_path(name), None).unwrap();
     let r = setup.environment.wall().expect("pvaf has a wall").radius;
     let p = &s.control.pasf;
     let g = &s.control.gains;
@@ -78,152 +68,211 @@ fn pvaf_interference() -> f64 {
     let th2 = a * lambda * (2.0 - 2.0 * lambda) * th1 / (1.0 - a * lambda);
     let p2 = lambda * th2 + lambda * (2.0 - 2.0 * lambda) * th1;
     let e2 = -kj * (th2 - p2);
-    (e1 * e1 + e2 * e2).sqrt() / c
+    (e1 / c, (e1 * e1 + e2 * e2).sqrt() / c)
 }
 
-/// The derivation meets the ideal twin (within 10 %), and it is below the 5 % threshold, so
-/// PVAF declares no bound.
+/// PVAF's event window (the -100 N relief, ideal twin): the interference the periodic loop
+/// holds back, e1/c = λKi/(Kf Kj (1 - λ) + λKi), is 6.0 % with Table III's Kf = 5 on the
+/// 1.5 kN/m wall: the paper's gains fail the fixed 5 % by the PASF's own limitation, and the
+/// twin measures what the transfer functions say (within 10 %). The tuned variant's Kf = 15 on
+/// 2.3 kN/m brings it to 1.4 %.
 #[test]
-fn pvaf_interference_is_derived_and_below_the_threshold() {
-    let derived = pvaf_interference();
-    assert!(declared(derived) < 0.05, "derived {derived}");
+fn pvaf_fails_its_event_by_the_pasf_interference_the_transfer_functions_predict() {
+    let (e1, _) = pvaf_interference("pvaf");
+    assert!(e1 > 0.05, "derived {e1}");
     let summary = graded("pvaf", Some(Profile::Ideal));
-    let steady = summary
+    let event = summary
         .objectives
         .iter()
-        .find(|o| o.name == "joint_1_s aperiodic force" && o.window == "steady")
-        .expect("the steady aperiodic force objective");
-    let measured = steady.truth.relative_rms_error.unwrap();
+        .find(|o| o.name.starts_with("joint_1_s aperiodic force") && o.window == "event")
+        .expect("the event's aperiodic force objective");
+    let measured = event.truth.relative_rms_error.unwrap();
     assert!(
-        (measured - derived).abs() < 0.1 * derived,
-        "measured {measured:.4} against the derivation {derived:.4}"
+        (measured - e1).abs() < 0.1 * e1,
+        "measured {measured:.4} against the derivation {e1:.4}"
     );
+    assert_eq!(event.verdict, Verdict::Fail);
+    let (tuned, _) = pvaf_interference("tuned/pvaf");
+    assert!(tuned < 0.02, "tuned {tuned}");
 }
 
-/// Smallest RMS reference (the commanded or prescribed motion or force of a part) that counts
-/// as something to grade: 1 mrad (0.4 mm at the 0.37 m lever of joint 1 in posture (w), about
-/// 400 encoder counts of joint 1) and 1 N m (2.7 N at that lever).
-const MIN_REFERENCE_RAD: f64 = 1e-3;
-const MIN_REFERENCE_N_M: f64 = 1.0;
-
-fn check(name: &str, ending: Ending) {
-    check_profile(name, ending.clone(), None);
-    check_profile(name, ending, Some(Profile::Ideal));
+/// What an experiment's verdict must be: the objectives that fail (name prefixes, both
+/// windows), and the conditions that fail it.
+struct Expected {
+    objectives: &'static [&'static str],
+    conditions: &'static [FailureKind],
 }
 
-fn check_profile(name: &str, ending: Ending, profile: Option<Profile>) {
-    let summary = graded(name, profile);
-    let name = &format!(
-        "{name} ({})",
-        profile.map_or("realistic".into(), |p| p.to_string())
-    );
-    assert_eq!(summary.ending, ending, "{name}: {:?}", summary.ending);
-    assert!(
-        !summary.objectives.is_empty(),
-        "{name}: no objectives ({:?})",
-        summary.objectives_note
-    );
-    // The scenario's bounds are the derived ones.
-    let scenario = load(name.split(' ').next().unwrap());
-    let mut declared: Vec<(String, f64)> = scenario
-        .verdict
-        .bounds
+const PASS: Expected = Expected {
+    objectives: &[],
+    conditions: &[],
+};
+
+fn check(name: &str, profile: Profile, expected: Expected) -> Summary {
+    let summary = graded(name, Some(profile));
+    let tag = format!("{name} ({profile})");
+    let failing: BTreeSet<String> = summary
+        .objectives
         .iter()
-        .map(|b| (b.objective.clone(), b.relative))
+        .filter(|o| o.verdict == Verdict::Fail)
+        .map(|o| o.name.split(" (event").next().unwrap().to_string())
         .collect();
-    let mut derived: Vec<(String, f64)> = derived_bounds()
-        .into_iter()
-        .filter(|(e, _, _)| name.starts_with(&format!("{e} ")))
-        .map(|(_, o, b)| (o.to_string(), b))
+    let want: BTreeSet<String> = expected
+        .objectives
+        .iter()
+        .map(|s| s.to_string())
         .collect();
-    declared.sort_by(|a, b| a.0.cmp(&b.0));
-    derived.sort_by(|a, b| a.0.cmp(&b.0));
+    let conditions: BTreeSet<String> = summary
+        .failures
+        .iter()
+        .filter(|f| !matches!(f.kind, FailureKind::Objective))
+        .map(|f| format!("{:?}", f.kind))
+        .collect();
+    let want_conditions: BTreeSet<String> =
+        expected.conditions.iter().map(|k| format!("{k:?}")).collect();
     assert_eq!(
-        declared, derived,
-        "{name}: verdict.bounds against the derivations"
-    );
-
-    let mut failures = Vec::new();
-    for o in &summary.objectives {
-        check_objective(o, &mut failures);
-    }
-    assert!(
-        failures.is_empty(),
-        "{name}:\n{}\n{}",
-        failures.join("\n"),
+        (&failing, &conditions),
+        (&want, &want_conditions),
+        "{tag}: failing objectives and conditions\n{}",
         summary.table()
     );
+    assert_eq!(summary.passed(), expected.objectives.is_empty() && expected.conditions.is_empty());
+    // Every objective graded has something to grade, or says it has not.
+    for o in &summary.objectives {
+        if matches!(o.verdict, Verdict::Pass | Verdict::Fail) {
+            assert!(o.truth.reference_rms >= o.reference_floor, "{tag}: {}", o.name);
+        }
+    }
+    summary
 }
 
-fn check_objective(o: &Objective, failures: &mut Vec<String>) {
-    let min = if o.kind == Kind::Force {
-        MIN_REFERENCE_N_M
-    } else {
-        MIN_REFERENCE_RAD
-    };
-    let rel = |r: Option<f64>| r.map_or("-".to_string(), |r| format!("{:.2}%", 100.0 * r));
-    if o.graded_s < patwin::sim::objectives::MIN_WINDOW_S {
-        return;
-    }
-    if o.truth.reference_rms < min {
-        failures.push(format!(
-            "{}: nothing to grade: reference {:.3e} {} < {min:.0e}",
-            o.name, o.truth.reference_rms, o.units
-        ));
-    }
-    if o.verdict != Verdict::Pass {
-        failures.push(format!(
-            "{}: {:?}: truth {} (estimate {}) against {:.1}%",
-            o.name,
-            o.verdict,
-            rel(o.truth.relative_rms_error),
-            rel(o.estimate.relative_rms_error),
-            100.0 * o.threshold
-        ));
+#[test]
+fn position_tracks_until_its_expected_protective_stop() {
+    for p in [Profile::Ideal, Profile::Realistic] {
+        let s = check("position", p, PASS);
+        assert!(s.protective_stop.is_some(), "{p}: the stop is what position shows");
     }
 }
 
 #[test]
-fn position_meets_its_objective_until_the_protective_stop() {
-    check("position", Ending::ProtectiveStop);
+fn force_fails_by_a_release_bounce_ideal_and_by_its_torque_constant_realistic() {
+    check(
+        "force",
+        Profile::Ideal,
+        Expected {
+            objectives: &[],
+            conditions: &[FailureKind::Recontact],
+        },
+    );
+    check(
+        "force",
+        Profile::Realistic,
+        Expected {
+            objectives: &["joint_1_s whole force"],
+            conditions: &[],
+        },
+    );
 }
 
 #[test]
-fn force_meets_its_objective() {
-    check("force", Ending::Completed);
+fn impedance_fails_on_joint_3_with_table_iii_gains() {
+    for p in [Profile::Ideal, Profile::Realistic] {
+        check(
+            "impedance",
+            p,
+            Expected {
+                objectives: &["joint_3_u whole impedance"],
+                conditions: &[],
+            },
+        );
+    }
 }
 
 #[test]
-fn impedance_meets_its_objective() {
-    check("impedance", Ending::Completed);
+fn pvaf_fails_its_aperiodic_force_and_lifts_off_the_wall() {
+    check(
+        "pvaf",
+        Profile::Ideal,
+        Expected {
+            objectives: &["joint_1_s aperiodic force"],
+            conditions: &[FailureKind::Recontact],
+        },
+    );
+    check(
+        "pvaf",
+        Profile::Realistic,
+        Expected {
+            objectives: &["joint_1_s aperiodic force"],
+            conditions: &[],
+        },
+    );
 }
 
 #[test]
-fn pvaf_meets_both_objectives() {
-    check("pvaf", Ending::Completed);
+fn pfav_passes_both_profiles_at_20_s() {
+    check("pfav", Profile::Ideal, PASS);
+    check("pfav", Profile::Realistic, PASS);
 }
 
 #[test]
-fn pfav_meets_both_objectives() {
-    check("pfav", Ending::Completed);
+fn pvai_diverges_with_table_iii_nominal_inertia() {
+    check(
+        "pvai",
+        Profile::Ideal,
+        Expected {
+            objectives: &[],
+            conditions: &[FailureKind::Diverged, FailureKind::Saturation],
+        },
+    );
+    check(
+        "pvai",
+        Profile::Realistic,
+        Expected {
+            objectives: &[],
+            conditions: &[FailureKind::Diverged],
+        },
+    );
 }
 
 #[test]
-fn pvai_meets_both_objectives() {
-    check("pvai", Ending::Completed);
+fn piav_fails_on_joint_3_with_table_iii_gains() {
+    for p in [Profile::Ideal, Profile::Realistic] {
+        check(
+            "piav",
+            p,
+            Expected {
+                objectives: &[
+                    "joint_3_u aperiodic position",
+                    "joint_3_u periodic impedance",
+                ],
+                conditions: &[],
+            },
+        );
+    }
 }
 
 #[test]
-fn piav_meets_both_objectives() {
-    check("piav", Ending::Completed);
+fn pfai_passes_ideal_and_fails_realistic() {
+    check("pfai", Profile::Ideal, PASS);
+    check(
+        "pfai",
+        Profile::Realistic,
+        Expected {
+            objectives: &["joint_1_s aperiodic impedance", "joint_1_s periodic force"],
+            conditions: &[],
+        },
+    );
 }
 
 #[test]
-fn pfai_meets_both_objectives() {
-    check("pfai", Ending::Completed);
-}
-
-#[test]
-fn piaf_meets_both_objectives() {
-    check("piaf", Ending::Completed);
+fn piaf_passes_ideal_and_fails_realistic() {
+    check("piaf", Profile::Ideal, PASS);
+    check(
+        "piaf",
+        Profile::Realistic,
+        Expected {
+            objectives: &["joint_1_s aperiodic force", "joint_1_s periodic impedance"],
+            conditions: &[],
+        },
+    );
 }

@@ -69,11 +69,17 @@ fn overrides_change_one_value_and_keep_the_profiles_others() {
         s.twin.params().actuator.amplifier_bandwidth_hz,
         Some(2000.0)
     );
-    // A model_error block replaces the profile's errors: only the inertia of joint 1 is off.
+    // A model_error field overrides only itself: joint 1's inertia error is 20 %, the other
+    // joints keep the profile's +10 %, and the torque-constant, friction and mass errors stay.
     let ideal = Setup::from_file_as(&path, Some(0.01), Some(Profile::Ideal)).unwrap();
-    assert!((s.nominal_joints[0].jn / ideal.nominal_joints[0].jn - 1.2).abs() < 1e-12);
-    assert_eq!(s.nominal_joints[1].jn, ideal.nominal_joints[1].jn);
-    assert_eq!(s.nominal_joints[0].ktn, ideal.nominal_joints[0].ktn);
+    let ratio = |f: fn(&patwin::control::NominalJoint) -> f64, j: usize| {
+        f(&s.nominal_joints[j]) / f(&ideal.nominal_joints[j])
+    };
+    assert!((ratio(|n| n.jn, 0) - 1.2).abs() < 1e-12);
+    assert!((ratio(|n| n.jn, 1) - 1.1).abs() < 1e-12);
+    assert!((ratio(|n| n.ktn, 0) - 1.02).abs() < 1e-12);
+    assert!((ratio(|n| n.coulomb, 2) - 0.9).abs() < 1e-12);
+    assert_eq!(s.realism.mass_error, vec![0.05; 6]);
 }
 
 #[test]
@@ -111,12 +117,15 @@ fn the_realism_flag_runs_a_scenario_under_a_profile() {
         ])
         .output()
         .unwrap();
+    // 0.2 s grades nothing: the run worked, and its verdict cannot say yes (exit 2).
     assert_eq!(
         out.status.code(),
-        Some(0),
+        Some(2),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["failures"][0]["kind"], "no_objectives", "{doc:#}");
     let out = Command::new(env!("CARGO_BIN_EXE_patwin"))
         .args([
             "run",
@@ -126,7 +135,8 @@ fn the_realism_flag_runs_a_scenario_under_a_profile() {
         ])
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(2));
+    // A usage error is an error (1), never a verdict (2).
+    assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.contains("--realism") && err.contains("ideal, realistic"),

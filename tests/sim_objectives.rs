@@ -1,9 +1,13 @@
 //! The evaluator of Table I's objectives on synthetic signals whose errors are known: the
 //! relative RMS errors, the references for commands that hold still, the verdict against the
-//! threshold and the bounds, short windows, and truth and estimate graded apart.
+//! fixed threshold (or one the scenario sets, marked so), the reference floor, short windows,
+//! and truth and estimate graded apart, with the errors no estimate sees reported as blind
+//! spots, never as room.
 
 use patwin::control::{Commands, ControlType};
-use patwin::sim::objectives::{Bound, EvaluatorSpec, ImpedanceGains, MIN_WINDOW_S};
+use patwin::sim::objectives::{
+    EvaluatorSpec, ImpedanceGains, MIN_WINDOW_S, REFERENCE_FLOOR_RAD, ThresholdOverride,
+};
 use patwin::sim::{Evaluator, Kind, Objective, Part, Signals, Verdict};
 
 const TS: f64 = 1e-3;
@@ -13,7 +17,7 @@ struct Spec {
     control: ControlType,
     imp: ImpedanceGains,
     events: Vec<[f64; 2]>,
-    bounds: Vec<Bound>,
+    overrides: Vec<ThresholdOverride>,
     end: f64,
     /// The controller's torque-constant error (0: none).
     kt_error: f64,
@@ -35,7 +39,7 @@ fn evaluator(s: &Spec) -> Evaluator {
         events: &s.events,
         arc_radius: None,
         threshold: 0.05,
-        bounds: &s.bounds,
+        overrides: &s.overrides,
         torque_constant_error: &[s.kt_error],
         gear_compliance: &[s.compliance],
     })
@@ -70,7 +74,7 @@ fn periodic_position_error_relative_to_the_commanded_motion() {
         control: ControlType::Pvaf,
         imp: (0.0, 0.0, 0.0),
         events: vec![],
-        bounds: vec![],
+        overrides: vec![],
         end: 10.0,
         kt_error: 0.0,
         compliance: 0.0,
@@ -108,16 +112,16 @@ fn periodic_position_error_relative_to_the_commanded_motion() {
 }
 
 #[test]
-fn a_bound_replaces_the_threshold_for_its_objectives_only() {
+fn a_threshold_the_scenario_sets_applies_to_its_objectives_only_and_is_marked() {
     let s = Spec {
         control: ControlType::Pvaf,
         imp: (0.0, 0.0, 0.0),
         events: vec![],
-        bounds: vec![Bound {
+        overrides: vec![ThresholdOverride {
             objective: "j periodic".into(),
             window: Some("steady".into()),
-            relative: 0.08,
-            why: "derived".into(),
+            threshold: 0.08,
+            why: Some("the author's choice".into()),
         }],
         end: 10.0,
         kt_error: 0.0,
@@ -141,9 +145,11 @@ fn a_bound_replaces_the_threshold_for_its_objectives_only() {
     });
     let p = find(&o, Part::Periodic, "steady");
     assert_eq!((p.threshold, p.verdict), (0.08, Verdict::Pass));
-    assert_eq!(p.threshold_why.as_deref(), Some("derived"));
+    assert!(p.threshold_set_by_scenario);
+    assert_eq!(p.threshold_why.as_deref(), Some("the author's choice"));
     let a = find(&o, Part::Aperiodic, "steady");
     assert_eq!((a.threshold, a.verdict), (0.05, Verdict::Fail));
+    assert!(!a.threshold_set_by_scenario);
     assert!((a.truth.relative_rms_error.unwrap() - 0.06).abs() < 1e-3);
 }
 
@@ -156,7 +162,7 @@ fn a_zero_force_command_is_graded_against_the_force_the_impedance_would_meet() {
         control: ControlType::Piaf,
         imp: (jv, dv, kv),
         events: vec![],
-        bounds: vec![],
+        overrides: vec![],
         end: 12.0,
         kt_error: 0.0,
         compliance: 0.0,
@@ -201,7 +207,7 @@ fn a_window_cut_short_by_a_stop_has_no_verdict_and_nothing_after_the_stop_counts
         control: ControlType::Position,
         imp: (0.0, 0.0, 0.0),
         events: vec![[6.0, 8.0]],
-        bounds: vec![],
+        overrides: vec![],
         end: 10.0,
         kt_error: 0.0,
         compliance: 0.0,
@@ -226,20 +232,23 @@ fn a_window_cut_short_by_a_stop_has_no_verdict_and_nothing_after_the_stop_counts
     assert_eq!(steady.verdict, Verdict::Pass);
     let event = find(&o, Part::Whole, "event");
     assert!(event.graded_s < MIN_WINDOW_S, "{}", event.graded_s);
-    assert_eq!(event.verdict, Verdict::Ungraded);
+    assert_eq!(event.verdict, Verdict::Short);
+    assert!(event.cut_short && (event.until_s - 6.7).abs() < 2.0 * TS, "{}", event.until_s);
+    assert!(event.label().contains("cut by the stop"), "{}", event.label());
 }
 
 #[test]
-fn a_torque_constant_error_widens_a_force_limit_by_what_no_estimate_sees() {
+fn a_torque_constant_error_fails_a_force_objective_and_is_reported_as_blind() {
     // PFAV's periodic force: a preload of 10 N m plus 5 N m periodic. The RTOB reads 2 % high,
     // so an estimate that holds the command exactly leaves the truth 2 % of the whole force
-    // (15 N m at the peak) below it: truth error ≈ 0.02·RMS(f) against a reference of RMS(5 sin).
+    // (15 N m at the peak) below it: truth error ≈ 0.02·RMS(f) against a reference of RMS(5 sin),
+    // 5.9 %: a fail at the fixed 5 %, however invisible to the controller.
     let delta = 0.02;
     let s = Spec {
         control: ControlType::Pfav,
         imp: (0.0, 0.0, 0.0),
         events: vec![],
-        bounds: vec![],
+        overrides: vec![],
         end: 10.0,
         kt_error: delta,
         compliance: 0.0,
@@ -263,54 +272,40 @@ fn a_torque_constant_error_widens_a_force_limit_by_what_no_estimate_sees() {
     let p = find(&o, Part::Periodic, "steady");
     let f_rms = (100.0f64 + 12.5).sqrt();
     let reference = 12.5f64.sqrt();
-    let room = delta * f_rms / reference;
-    // The truth's error is what the room is for; the limit is the threshold plus the room.
+    let blind = delta * f_rms / reference;
     let truth = p.truth.relative_rms_error.unwrap();
     assert!(
-        (truth - room / (1.0 + delta)).abs() < 0.01 * room,
-        "{truth} against {room}"
+        (truth - blind / (1.0 + delta)).abs() < 0.01 * blind,
+        "{truth} against {blind}"
     );
+    assert_eq!(p.threshold, 0.05);
+    assert_eq!(p.verdict, Verdict::Fail);
+    // The estimate saw nothing; the gap is the truth's whole error, and the blind spot says
+    // why and how much.
+    assert!(p.estimate.relative_rms_error.unwrap() < 1e-12);
+    assert!((p.blind_gap().unwrap() - truth).abs() < 1e-12);
+    assert_eq!(p.blind.len(), 1);
+    assert!(p.blind[0].cause.contains("torque constant"), "{}", p.blind[0].cause);
+    // RMS(f) is taken over the truth's f, which is 1/(1 + δ) of the estimate's.
     assert!(
-        (p.threshold - (0.05 + room / (1.0 + delta))).abs() < 1e-3,
-        "{}",
-        p.threshold
+        (p.blind[0].relative - blind / (1.0 + delta)).abs() < 1e-3 * blind,
+        "{} against {blind}",
+        p.blind[0].relative
     );
-    assert!(
-        p.threshold_why
-            .as_deref()
-            .unwrap()
-            .contains("torque constant")
-    );
-    assert_eq!(p.verdict, Verdict::Pass);
-    // Without the error, the same truth fails the plain 5 %.
-    let s = Spec { kt_error: 0.0, ..s };
-    let o = grade(&s, f64::INFINITY, |t| {
-        let f = 10.0 + 5.0 * (W * t).sin();
-        let c = Commands {
-            f_p: f,
-            ..Commands::default()
-        };
-        let truth = Signals {
-            f_p: f * 0.9,
-            ..Signals::default()
-        };
-        (c, truth, truth)
-    });
-    assert_eq!(find(&o, Part::Periodic, "steady").threshold, 0.05);
 }
 
 #[test]
-fn a_flexible_gear_widens_an_impedance_limit_by_the_deflection_no_encoder_sees() {
+fn a_flexible_gear_fails_an_impedance_objective_and_is_reported_as_blind() {
     // Conventional impedance Kv = 1000 N m/rad, a 2 N m force at 0.4 rad/s (quasi-static: the
     // prescribed motion is about f/Kv). The link also yields f/k through a 12.5 kN m/rad gear,
-    // which the rotor's encoder does not see: 8 % of the motion, beyond the plain 5 %.
+    // which the rotor's encoder does not see: 8 % of the motion, beyond the fixed 5 %.
     let (jv, dv, kv) = (0.1, 50.0, 1000.0);
     let c = 1.0 / 12_500.0;
     let s = Spec {
         control: ControlType::Impedance,
         imp: (jv, dv, kv),
         events: vec![],
-        bounds: vec![],
+        overrides: vec![],
         end: 12.0,
         kt_error: 0.0,
         compliance: c,
@@ -353,18 +348,55 @@ fn a_flexible_gear_widens_an_impedance_limit_by_the_deflection_no_encoder_sees()
         "truth {truth}, expected about {}",
         c * kv
     );
-    assert!(
-        (w.threshold - 0.05 - truth).abs() < 0.01,
-        "limit {} for {truth}",
-        w.threshold
-    );
-    assert!(w.threshold_why.as_deref().unwrap().contains("gear"));
-    assert_eq!(w.verdict, Verdict::Pass);
+    assert_eq!(w.threshold, 0.05);
+    assert_eq!(w.verdict, Verdict::Fail);
+    assert!(w.estimate.relative_rms_error.unwrap() < 0.01);
+    let b = &w.blind[0];
+    assert!(b.cause.contains("rotor") && b.cause.contains("gear"), "{}", b.cause);
+    assert!((b.relative - truth).abs() < 0.1 * truth, "{} vs {truth}", b.relative);
+    // A rigid gear: the same truth, no blind spot, the same fail.
     let rigid = run(&Spec {
         compliance: 0.0,
         ..s
     });
     let w = find(&rigid, Part::Whole, "steady");
-    assert_eq!(w.threshold, 0.05);
-    assert_eq!(w.verdict, Verdict::Fail);
+    assert!(w.blind.is_empty());
+    assert_eq!((w.threshold, w.verdict), (0.05, Verdict::Fail));
+}
+
+#[test]
+fn a_reference_below_its_floor_is_not_graded_however_small_the_error() {
+    // PVAF's periodic position with a 0.5 mrad RMS motion, tracked to 1 %: nothing the twin
+    // can show at that size, so not graded (which fails the experiment), not a pass.
+    let s = Spec {
+        control: ControlType::Pvaf,
+        imp: (0.0, 0.0, 0.0),
+        events: vec![],
+        overrides: vec![],
+        end: 10.0,
+        kt_error: 0.0,
+        compliance: 0.0,
+    };
+    let amplitude = 0.5e-3 * 2f64.sqrt();
+    let o = grade(&s, f64::INFINITY, |t| {
+        let m = amplitude * (W * t).sin();
+        let c = Commands {
+            theta_p: 0.5 + m,
+            f_a: 5.0 * (0.3 * t).sin(),
+            ..Commands::default()
+        };
+        let x = Signals {
+            theta_p: 0.5 + 0.99 * m,
+            f_a: c.f_a,
+            ..Signals::default()
+        };
+        (c, x, x)
+    });
+    let p = find(&o, Part::Periodic, "steady");
+    assert!((p.truth.reference_rms - 0.5e-3).abs() < 1e-5, "{}", p.truth.reference_rms);
+    assert!(p.truth.relative_rms_error.unwrap() < 0.011);
+    assert_eq!(p.reference_floor, REFERENCE_FLOOR_RAD);
+    assert_eq!(p.verdict, Verdict::NotGraded);
+    // The aperiodic force (3.5 N m RMS) is above its floor and passes.
+    assert_eq!(find(&o, Part::Aperiodic, "steady").verdict, Verdict::Pass);
 }

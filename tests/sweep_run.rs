@@ -189,7 +189,7 @@ fn a_diverging_or_invalid_case_does_not_stop_the_sweep() {
     let dir = common::temp_dir("sweep-bad-cases");
     let doc = json!({
         "name": "bad_cases",
-        "scenario": common::scenario_path("pvaf").display().to_string(),
+        "scenario": common::scenario_path("tuned/pvaf").display().to_string(),
         "duration_s": 1.0,
         "set": {"events_s": []},
         // A negative nominal inertia is refused by the scenario; a DOB that believes joint 1

@@ -10,12 +10,14 @@ use common::*;
 #[test]
 fn verify_grades_what_it_finds_and_names_what_it_cannot_read() {
     let dir = temp_dir("verify");
-    // Only pvaf is there; force.json is malformed; the other seven are missing.
-    write_scenario(&dir, "pvaf.json", json("pvaf"));
+    // Only pfai is there (it passes on the ideal twin); force.json is malformed; the other
+    // seven are missing.
+    write_scenario(&dir, "pfai.json", json("pfai"));
     std::fs::write(dir.join("force.json"), "{ \"name\": ").unwrap();
     let report = dir.join("verify.json");
     let out = Command::new(env!("CARGO_BIN_EXE_patwin"))
-        .args(["verify", "--duration", "20", "--jobs", "2", "--scenarios"])
+        .args(["verify", "--duration", "20", "--jobs", "2", "--realism", "ideal"])
+        .arg("--scenarios")
         .arg(&dir)
         .arg("--out")
         .arg(&report)
@@ -25,7 +27,7 @@ fn verify_grades_what_it_finds_and_names_what_it_cannot_read() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stdout}\n{stderr}");
     assert!(stdout.contains("1 of 9 experiments pass"), "{stdout}");
-    assert!(stdout.contains("pvaf"), "{stdout}");
+    assert!(stdout.contains("pfai"), "{stdout}");
 
     let doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
@@ -33,10 +35,11 @@ fn verify_grades_what_it_finds_and_names_what_it_cannot_read() {
     let exps = doc["experiments"].as_array().unwrap();
     assert_eq!(exps.len(), 9);
     let find = |name: &str| exps.iter().find(|e| e["experiment"] == name).unwrap();
-    // pvaf passed both objectives in both windows, graded from the truth.
-    let pvaf = find("pvaf");
-    assert_eq!(pvaf["passed"], true, "{pvaf:#}");
-    let objectives = pvaf["objectives"].as_array().unwrap();
+    // pfai passed both objectives in both windows, graded from the truth.
+    let pfai = find("pfai");
+    assert_eq!(pfai["passed"], true, "{pfai:#}");
+    assert_eq!(pfai["failures"].as_array().unwrap().len(), 0, "{pfai:#}");
+    let objectives = pfai["objectives"].as_array().unwrap();
     assert_eq!(objectives.len(), 4);
     for o in objectives {
         assert_eq!(o["verdict"], "pass", "{o:#}");
@@ -48,6 +51,7 @@ fn verify_grades_what_it_finds_and_names_what_it_cannot_read() {
     // The malformed file and a missing one: errors naming the file.
     let force = find("force");
     assert_eq!(force["passed"], false);
+    assert_eq!(force["failures"][0]["kind"], "ended", "{force:#}");
     let err = force["error"].as_str().unwrap();
     assert!(err.contains("force.json") && err.contains("json"), "{err}");
     let piaf = find("piaf");

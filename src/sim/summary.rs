@@ -298,13 +298,8 @@ impl Summary {
                     o.verdict.label()
                 );
                 for b in &o.blind {
-                    let _ = writeln!(
-                        s,
-                        "{:>14}blind: {:.2} % of the reference: {}",
-                        "",
-                        100.0 * b.relative,
-                        b.cause
-                    );
+                    let text = format!("{:.2} % of the reference: {}", 100.0 * b.relative, b.cause);
+                    s.push_str(&fold("  blind", &text, TABLE_WIDTH));
                 }
             }
             if self.objectives.iter().any(|o| o.threshold_set_by_scenario) {

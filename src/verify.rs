@@ -269,12 +269,12 @@ pub fn comparison_table(ideal: &VerifyReport, realistic: &VerifyReport) -> Strin
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{:<10} {:<52} {:>12} {:>8} {:>6} {:<10} {:>9} {:>6} {:<10}",
-        "", "", "", "ideal", "", "", "realistic", "", ""
+        "{:<10} {:<52} {:>12} {:>7} {:>6} {:<10} {:>9} {:>8} {:>6} {:<10}",
+        "", "", "", "ideal", "", "", "realistic", "", "", ""
     );
     let _ = writeln!(
         s,
-        "{:<10} {:<52} {:>12} {:>8} {:>6} {:<10} {:>9} {:>6} {:<10}",
+        "{:<10} {:<52} {:>12} {:>7} {:>6} {:<10} {:>9} {:>8} {:>6} {:<10}",
         "experiment",
         "objective",
         "reference",
@@ -282,6 +282,7 @@ pub fn comparison_table(ideal: &VerifyReport, realistic: &VerifyReport) -> Strin
         "limit",
         "verdict",
         "truth",
+        "estimate",
         "limit",
         "verdict"
     );
@@ -317,7 +318,7 @@ pub fn comparison_table(ideal: &VerifyReport, realistic: &VerifyReport) -> Strin
             let shown = or.or(oi);
             let _ = writeln!(
                 s,
-                "{:<10} {:<52} {:>12} {:>8} {:>6} {:<10} {:>9} {:>6} {:<10}",
+                "{:<10} {:<52} {:>12} {:>7} {:>6} {:<10} {:>9} {:>8} {:>6} {:<10}",
                 if i == 0 { e.experiment.as_str() } else { "" },
                 shown.map(|o| o.label()).unwrap_or_default(),
                 shown.map(reference).unwrap_or_default(),
@@ -325,13 +326,32 @@ pub fn comparison_table(ideal: &VerifyReport, realistic: &VerifyReport) -> Strin
                 a.1,
                 a.2,
                 b.0,
+                or.map(|o| percent(o.estimate.relative_rms_error))
+                    .unwrap_or_else(|| "-".into()),
                 b.1,
                 b.2
             );
+            // What the realistic truth sees and its estimate cannot, where it fails.
+            for b in or
+                .filter(|o| o.verdict == Verdict::Fail)
+                .iter()
+                .flat_map(|o| &o.blind)
+            {
+                let _ = writeln!(
+                    s,
+                    "{:<10}   realistic, blind {:.2} %: {}",
+                    "",
+                    100.0 * b.relative,
+                    b.cause
+                );
+            }
         }
     }
     let _ = writeln!(s);
-    s.push_str(&conditions_table(&[("ideal", ideal), ("realistic", realistic)]));
+    s.push_str(&conditions_table(&[
+        ("ideal", ideal),
+        ("realistic", realistic),
+    ]));
     for (tag, rep) in [("ideal", ideal), ("realistic", realistic)] {
         s.push_str(&failure_lines(tag, rep));
     }
@@ -383,7 +403,11 @@ pub fn conditions_table(reports: &[(&str, &VerifyReport)]) -> String {
     };
     for e in &first.experiments {
         for (tag, rep) in reports {
-            let Some(x) = rep.experiments.iter().find(|x| x.experiment == e.experiment) else {
+            let Some(x) = rep
+                .experiments
+                .iter()
+                .find(|x| x.experiment == e.experiment)
+            else {
                 continue;
             };
             let jn: Vec<String> = x
@@ -406,7 +430,7 @@ pub fn conditions_table(reports: &[(&str, &VerifyReport)]) -> String {
                 .filter(|w| w.fraction > 0.0)
                 .map(|w| {
                     format!(
-                        "{:.1}% {} {}",
+                        "{:.2}% {} {}",
                         100.0 * w.fraction,
                         w.joint.strip_prefix("joint_").unwrap_or(&w.joint),
                         w.window

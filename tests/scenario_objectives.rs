@@ -117,30 +117,36 @@ fn check(name: &str, profile: Profile, expected: Expected) -> Summary {
         .filter(|o| o.verdict == Verdict::Fail)
         .map(|o| o.name.split(" (event").next().unwrap().to_string())
         .collect();
-    let want: BTreeSet<String> = expected
-        .objectives
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let want: BTreeSet<String> = expected.objectives.iter().map(|s| s.to_string()).collect();
     let conditions: BTreeSet<String> = summary
         .failures
         .iter()
         .filter(|f| !matches!(f.kind, FailureKind::Objective))
         .map(|f| format!("{:?}", f.kind))
         .collect();
-    let want_conditions: BTreeSet<String> =
-        expected.conditions.iter().map(|k| format!("{k:?}")).collect();
+    let want_conditions: BTreeSet<String> = expected
+        .conditions
+        .iter()
+        .map(|k| format!("{k:?}"))
+        .collect();
     assert_eq!(
         (&failing, &conditions),
         (&want, &want_conditions),
         "{tag}: failing objectives and conditions\n{}",
         summary.table()
     );
-    assert_eq!(summary.passed(), expected.objectives.is_empty() && expected.conditions.is_empty());
+    assert_eq!(
+        summary.passed(),
+        expected.objectives.is_empty() && expected.conditions.is_empty()
+    );
     // Every objective graded has something to grade, or says it has not.
     for o in &summary.objectives {
         if matches!(o.verdict, Verdict::Pass | Verdict::Fail) {
-            assert!(o.truth.reference_rms >= o.reference_floor, "{tag}: {}", o.name);
+            assert!(
+                o.truth.reference_rms >= o.reference_floor,
+                "{tag}: {}",
+                o.name
+            );
         }
     }
     summary
@@ -150,7 +156,10 @@ fn check(name: &str, profile: Profile, expected: Expected) -> Summary {
 fn position_tracks_until_its_expected_protective_stop() {
     for p in [Profile::Ideal, Profile::Realistic] {
         let s = check("position", p, PASS);
-        assert!(s.protective_stop.is_some(), "{p}: the stop is what position shows");
+        assert!(
+            s.protective_stop.is_some(),
+            "{p}: the stop is what position shows"
+        );
     }
 }
 

@@ -233,8 +233,16 @@ fn a_window_cut_short_by_a_stop_has_no_verdict_and_nothing_after_the_stop_counts
     let event = find(&o, Part::Whole, "event");
     assert!(event.graded_s < MIN_WINDOW_S, "{}", event.graded_s);
     assert_eq!(event.verdict, Verdict::Short);
-    assert!(event.cut_short && (event.until_s - 6.7).abs() < 2.0 * TS, "{}", event.until_s);
-    assert!(event.label().contains("cut by the stop"), "{}", event.label());
+    assert!(
+        event.cut_short && (event.until_s - 6.7).abs() < 2.0 * TS,
+        "{}",
+        event.until_s
+    );
+    assert!(
+        event.label().contains("6.70 s, cut short"),
+        "{}",
+        event.label()
+    );
 }
 
 #[test]
@@ -285,7 +293,11 @@ fn a_torque_constant_error_fails_a_force_objective_and_is_reported_as_blind() {
     assert!(p.estimate.relative_rms_error.unwrap() < 1e-12);
     assert!((p.blind_gap().unwrap() - truth).abs() < 1e-12);
     assert_eq!(p.blind.len(), 1);
-    assert!(p.blind[0].cause.contains("torque constant"), "{}", p.blind[0].cause);
+    assert!(
+        p.blind[0].cause.contains("torque constant"),
+        "{}",
+        p.blind[0].cause
+    );
     // RMS(f) is taken over the truth's f, which is 1/(1 + δ) of the estimate's.
     assert!(
         (p.blind[0].relative - blind / (1.0 + delta)).abs() < 1e-3 * blind,
@@ -352,8 +364,16 @@ fn a_flexible_gear_fails_an_impedance_objective_and_is_reported_as_blind() {
     assert_eq!(w.verdict, Verdict::Fail);
     assert!(w.estimate.relative_rms_error.unwrap() < 0.01);
     let b = &w.blind[0];
-    assert!(b.cause.contains("rotor") && b.cause.contains("gear"), "{}", b.cause);
-    assert!((b.relative - truth).abs() < 0.1 * truth, "{} vs {truth}", b.relative);
+    assert!(
+        b.cause.contains("rotor") && b.cause.contains("gear"),
+        "{}",
+        b.cause
+    );
+    assert!(
+        (b.relative - truth).abs() < 0.1 * truth,
+        "{} vs {truth}",
+        b.relative
+    );
     // A rigid gear: the same truth, no blind spot, the same fail.
     let rigid = run(&Spec {
         compliance: 0.0,
@@ -393,7 +413,11 @@ fn a_reference_below_its_floor_is_not_graded_however_small_the_error() {
         (c, x, x)
     });
     let p = find(&o, Part::Periodic, "steady");
-    assert!((p.truth.reference_rms - 0.5e-3).abs() < 1e-5, "{}", p.truth.reference_rms);
+    assert!(
+        (p.truth.reference_rms - 0.5e-3).abs() < 1e-5,
+        "{}",
+        p.truth.reference_rms
+    );
     assert!(p.truth.relative_rms_error.unwrap() < 0.011);
     assert_eq!(p.reference_floor, REFERENCE_FLOOR_RAD);
     assert_eq!(p.verdict, Verdict::NotGraded);

@@ -16,7 +16,15 @@ fn verify_grades_what_it_finds_and_names_what_it_cannot_read() {
     std::fs::write(dir.join("force.json"), "{ \"name\": ").unwrap();
     let report = dir.join("verify.json");
     let out = Command::new(env!("CARGO_BIN_EXE_patwin"))
-        .args(["verify", "--duration", "20", "--jobs", "2", "--realism", "ideal"])
+        .args([
+            "verify",
+            "--duration",
+            "20",
+            "--jobs",
+            "2",
+            "--realism",
+            "ideal",
+        ])
         .arg("--scenarios")
         .arg(&dir)
         .arg("--out")

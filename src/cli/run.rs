@@ -107,9 +107,7 @@ pub fn exit_code(summary: &Summary) -> i32 {
     match summary.ending {
         Ending::Interrupted => EXIT_INTERRUPTED,
         Ending::Diverged(_) | Ending::Failed(_) => EXIT_ERROR,
-        Ending::Completed | Ending::ProtectiveStop if summary.unexpected_stop() => {
-            EXIT_SAFETY_STOP
-        }
+        Ending::Completed | Ending::ProtectiveStop if summary.unexpected_stop() => EXIT_SAFETY_STOP,
         Ending::Completed | Ending::ProtectiveStop if summary.passed() => EXIT_PASS,
         Ending::Completed | Ending::ProtectiveStop => EXIT_VERDICT_FAILED,
     }
@@ -299,8 +297,13 @@ fn report(args: &RunArgs, summary: &Summary) -> anyhow::Result<i32> {
     match &summary.ending {
         Ending::Failed(r) if nothing_ran => eprintln!("error: {r}"),
         Ending::Diverged(r) => eprintln!(
-            "error: {}: diverged: {r} (recording kept)",
-            args.scenario.display()
+            "error: {}: diverged: {r}{}",
+            args.scenario.display(),
+            if args.no_record {
+                ""
+            } else {
+                " (recording kept)"
+            }
         ),
         Ending::Failed(r) => eprintln!("error: {}: {r}", args.scenario.display()),
         Ending::Interrupted => eprintln!("interrupted: the recording holds what ran"),

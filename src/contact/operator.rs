@@ -180,6 +180,9 @@ pub struct Operator {
     ride_last: Option<Point3<f64>>,
     /// Pose of the touch pad in the hand's frame.
     pad: Option<nalgebra::Isometry3<f64>>,
+    /// Where a touch's hand stopped when the arm did (world, m): after a protective stop the
+    /// person holds still there instead of riding on a link that gives way.
+    frozen: Option<Point3<f64>>,
 }
 
 impl Operator {
@@ -220,6 +223,7 @@ impl Operator {
             ride: None,
             ride_last: None,
             pad: None,
+            frozen: None,
         };
         match &mode {
             OperatorMode::Touch(Touch {
@@ -432,6 +436,7 @@ impl Operator {
         };
         self.last_shift = shift;
         let (target, target_vel) = match (follow, self.ride) {
+            _ if self.frozen.is_some() => (self.frozen.unwrap_or(self.hand), Vector3::zeros()),
             // Riding on the touched link: the scripted path moved as the link has moved from
             // where it was at the start.
             (true, Some((body, start_inv))) => {
@@ -483,6 +488,10 @@ impl Operator {
         self.grasp = None;
         self.grasp_wrench = None;
         self.force_n = 0.0;
+        // A touch stops where its hand is: it no longer follows its script or the link.
+        if self.palm.is_some() {
+            self.frozen = Some(self.hand);
+        }
     }
 
     /// The grasp's force of the last step: (arm body, world point (m), force (N, world)).

@@ -201,7 +201,11 @@ mod tests {
         assert_eq!(r.len(), 2);
         assert_eq!(r[1].joint, "b");
         // 50 of 2001 ticks: 2.5 %, over the limit although inside a settling skip.
-        assert!((r[1].fraction - 50.0 / 2001.0).abs() < 1e-3, "{}", r[1].fraction);
+        assert!(
+            (r[1].fraction - 50.0 / 2001.0).abs() < 1e-3,
+            "{}",
+            r[1].fraction
+        );
         assert!(r[1].fraction > SATURATION_LIMIT);
         assert!(r[0].fraction < SATURATION_LIMIT);
     }

@@ -27,7 +27,9 @@ pub use objectives::{
     Verdict,
 };
 pub use sink::{FileSink, ObserverSink, SinkReport, TickSink};
-pub use summary::{Ending, Failure, FailureKind, JointSaturation, SafetySummary, Summary, TickCost};
+pub use summary::{
+    Ending, Failure, FailureKind, JointSaturation, SafetySummary, Summary, TickCost,
+};
 pub use truth::{ErrorStats, EstimatorErrors, EstimatorGrader, TruthObserver};
 
 /// A joint whose current sits at its limit for more than this fraction of the ticks gets a
@@ -371,11 +373,15 @@ fn failures(
             Verdict::Pass | Verdict::Short => {}
         }
     }
-    if !objectives
-        .iter()
-        .any(|o| matches!(o.verdict, Verdict::Pass | Verdict::Fail | Verdict::NotGraded))
-        && !matches!(ending, Ending::Diverged(_) | Ending::Failed(_) | Ending::Interrupted)
-    {
+    if !objectives.iter().any(|o| {
+        matches!(
+            o.verdict,
+            Verdict::Pass | Verdict::Fail | Verdict::NotGraded
+        )
+    }) && !matches!(
+        ending,
+        Ending::Diverged(_) | Ending::Failed(_) | Ending::Interrupted
+    ) {
         fail(
             FailureKind::NoObjectives,
             format!(

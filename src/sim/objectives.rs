@@ -288,18 +288,18 @@ impl Objective {
         Some(self.truth.relative_rms_error? - self.estimate.relative_rms_error?)
     }
 
-    /// The window as the tables show it: the name, with the real end of a window a
-    /// protective stop cut short.
+    /// The window as the tables show it: the name, with the real end of a window a protective
+    /// stop or a divergence cut short.
     pub fn label(&self) -> String {
         let short = self.name.strip_prefix("joint_").unwrap_or(&self.name);
         if self.window == "event" && self.cut_short {
             let base = short.split(" (event").next().unwrap_or(short);
             format!(
-                "{base} (event {:.1}-{:.2} s, cut by the stop)",
+                "{base} (event {:.1}-{:.2} s, cut short)",
                 self.from_s, self.until_s
             )
         } else if self.window == "steady" && self.cut_short {
-            format!("{short} (to {:.2} s, cut by the stop)", self.until_s)
+            format!("{short} (to {:.2} s, cut short)", self.until_s)
         } else {
             short.to_string()
         }

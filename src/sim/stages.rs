@@ -39,6 +39,8 @@ pub(super) struct Stages {
     /// The wall's and the operator's contacts with the arm (lift-offs, re-contacts).
     pub wall_contact: ContactHistory,
     pub operator_contact: ContactHistory,
+    /// The operator touches (and can lift off); a grasp holds the arm and cannot.
+    operator_touches: bool,
     pub max_wall: f64,
     pub max_op: f64,
     /// The commanded tool position at the start of the run (m, world).
@@ -146,6 +148,7 @@ impl Stages {
             saturation: SaturationMonitor::new(steady_from, setup.duration_s, &s.events_s, n),
             wall_contact: ContactHistory::default(),
             operator_contact: ContactHistory::default(),
+            operator_touches: setup.environment.operator().is_some_and(|o| o.is_touch()),
             max_wall: 0.0,
             max_op: 0.0,
             tool_start: setup.commands.tool_command(),
@@ -268,7 +271,9 @@ impl Stages {
         if !setup.twin.is_stopped() {
             let t = setup.twin.time();
             self.wall_contact.push(t, self.forces.wall_n);
-            self.operator_contact.push(t, self.forces.operator_n);
+            if self.operator_touches {
+                self.operator_contact.push(t, self.forces.operator_n);
+            }
         }
         let mut ending = trip.map(|_| Ending::ProtectiveStop);
         let st = setup.twin.state();

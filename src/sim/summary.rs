@@ -294,7 +294,11 @@ impl Summary {
                     percent(o.truth.relative_rms_error),
                     percent(o.estimate.relative_rms_error),
                     100.0 * o.threshold,
-                    if o.threshold_set_by_scenario { "*" } else { " " },
+                    if o.threshold_set_by_scenario {
+                        "*"
+                    } else {
+                        " "
+                    },
                     o.verdict.label()
                 );
                 for b in &o.blind {
@@ -307,7 +311,10 @@ impl Summary {
             }
         }
         let mut line = |label: &str, text: &str| s.push_str(&fold(label, text, TABLE_WIDTH));
-        for (label, h) in [("wall", &self.wall_contact), ("operator", &self.operator_contact)] {
+        for (label, h) in [
+            ("wall", &self.wall_contact),
+            ("operator", &self.operator_contact),
+        ] {
             if !h.recontacts.is_empty() {
                 let first = &h.recontacts[0];
                 line(

@@ -61,7 +61,8 @@ pub struct Row {
     pub ending: CaseEnding,
     /// Why it diverged, failed or is invalid; what tripped at a protective stop.
     pub reason: Option<String>,
-    /// Completed, and every graded objective passed (at least one).
+    /// Completed, and passed as an experiment ([`crate::sim::Summary::passed`]: objectives
+    /// graded and within their limits, no failing condition).
     pub passed: bool,
     pub objectives: Vec<ObjectiveCell>,
     pub max_wall_force_n: f64,

@@ -72,9 +72,10 @@ fn a_second_run_with_the_same_out_refuses_and_the_first_completes() {
         .arg(&out)
         .output()
         .unwrap();
+    // 0.2 s grades nothing: the run worked and wrote its file; its verdict cannot say yes.
     assert_eq!(
         third.status.code(),
-        Some(0),
+        Some(2),
         "{}",
         String::from_utf8_lossy(&third.stderr)
     );

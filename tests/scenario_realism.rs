@@ -69,14 +69,15 @@ fn overrides_change_one_value_and_keep_the_profiles_others() {
         s.twin.params().actuator.amplifier_bandwidth_hz,
         Some(2000.0)
     );
-    // A model_error field overrides only itself: joint 1's inertia error is 20 %, the other
-    // joints keep the profile's +10 %, and the torque-constant, friction and mass errors stay.
+    // A model_error field overrides only itself: the inertia errors are the field's (20 % on
+    // joint 1, 0 on the others), and the profile's torque-constant, friction and mass errors
+    // stay.
     let ideal = Setup::from_file_as(&path, Some(0.01), Some(Profile::Ideal)).unwrap();
     let ratio = |f: fn(&patwin::control::NominalJoint) -> f64, j: usize| {
         f(&s.nominal_joints[j]) / f(&ideal.nominal_joints[j])
     };
     assert!((ratio(|n| n.jn, 0) - 1.2).abs() < 1e-12);
-    assert!((ratio(|n| n.jn, 1) - 1.1).abs() < 1e-12);
+    assert!((ratio(|n| n.jn, 1) - 1.0).abs() < 1e-12);
     assert!((ratio(|n| n.ktn, 0) - 1.02).abs() < 1e-12);
     assert!((ratio(|n| n.coulomb, 2) - 0.9).abs() < 1e-12);
     assert_eq!(s.realism.mass_error, vec![0.05; 6]);

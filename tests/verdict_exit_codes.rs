@@ -11,29 +11,8 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use serde_json::{Value, json};
-
-/// `patwin args`: (exit code, stdout, stderr).
-fn patwin(args: &[&str]) -> (Option<i32>, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_patwin"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-/// The bundled scenario `name` as JSON under the `ideal` profile.
-fn ideal(name: &str) -> Value {
-    let mut j = common::json(name);
-    j["realism"] = json!({ "profile": "ideal" });
-    j
-}
 
 /// Writes `j` (the bundled scenario `name`, edited) into `dir` as `file`, shortened to 20 s
 /// with its events moved earlier.
@@ -56,8 +35,13 @@ fn verdict_line(stdout: &str) -> &str {
 #[test]
 fn run_exits_0_on_a_passing_run() {
     let dir = common::temp_dir("exit-pass");
-    let p = shortened(&dir, "pfav.json", "tuned/pfav", &ideal("tuned/pfav"));
-    let (code, out, err) = patwin(&["run", p.to_str().unwrap(), "--no-record"]);
+    let p = shortened(
+        &dir,
+        "pfav.json",
+        "tuned/pfav",
+        &common::json_ideal("tuned/pfav"),
+    );
+    let (code, out, err) = common::patwin_out(&["run", p.to_str().unwrap(), "--no-record"]);
     assert_eq!(code, Some(0), "{out}\n{err}");
     assert!(verdict_line(&out).contains("PASS (4 objectives)"), "{out}");
     assert!(!err.contains("verdict:"), "{err}");
@@ -68,10 +52,10 @@ fn run_exits_0_on_a_passing_run() {
 #[test]
 fn run_exits_2_on_a_failed_verdict() {
     let dir = common::temp_dir("exit-verdict");
-    let mut j = ideal("tuned/pfav");
+    let mut j = common::json_ideal("tuned/pfav");
     j["realism"]["model_error"] = json!({ "torque_constant": 0.2 });
     let p = shortened(&dir, "pfav-kt.json", "tuned/pfav", &j);
-    let (code, out, err) = patwin(&["run", p.to_str().unwrap(), "--no-record"]);
+    let (code, out, err) = common::patwin_out(&["run", p.to_str().unwrap(), "--no-record"]);
     assert_eq!(code, Some(2), "{out}\n{err}");
     assert!(verdict_line(&out).contains("FAIL"), "{out}");
     assert!(out.contains("fails      1_s periodic force: "), "{out}");
@@ -92,10 +76,10 @@ fn run_exits_2_on_a_failed_verdict() {
 #[test]
 fn run_exits_3_on_an_unexpected_protective_stop() {
     let dir = common::temp_dir("exit-stop");
-    let mut j = ideal("tuned/pvai");
+    let mut j = common::json_ideal("tuned/pvai");
     j["operator"]["stiffness_n_per_m"] = json!(75_000.0);
     let p = shortened(&dir, "pvai-iso.json", "tuned/pvai", &j);
-    let (code, out, err) = patwin(&["run", p.to_str().unwrap(), "--no-record"]);
+    let (code, out, err) = common::patwin_out(&["run", p.to_str().unwrap(), "--no-record"]);
     assert_eq!(code, Some(3), "{out}\n{err}");
     assert!(out.contains("ending       protective stop"), "{out}");
     assert!(verdict_line(&out).contains("FAIL"), "{out}");
@@ -139,7 +123,7 @@ fn run_exits_1_on_a_malformed_scenario() {
 fn an_expected_stop_exits_0_and_a_missing_one_2() {
     let dir = common::temp_dir("exit-expected");
     let p = shortened(&dir, "position.json", "position", &common::json("position"));
-    let (code, out, err) = patwin(&["run", p.to_str().unwrap(), "--no-record"]);
+    let (code, out, err) = common::patwin_out(&["run", p.to_str().unwrap(), "--no-record"]);
     assert_eq!(code, Some(0), "{out}\n{err}");
     assert!(out.contains("ending       protective stop"), "{out}");
     assert!(verdict_line(&out).contains("PASS"), "{out}");
@@ -147,7 +131,7 @@ fn an_expected_stop_exits_0_and_a_missing_one_2() {
     assert!(!err.contains("verdict:"), "{err}");
 
     let bundled = common::scenario_path("position");
-    let (code, out, err) = patwin(&[
+    let (code, out, err) = common::patwin_out(&[
         "run",
         bundled.to_str().unwrap(),
         "--no-record",
@@ -172,7 +156,7 @@ fn nine(tag: &str, replace: &[(&str, Value)]) -> PathBuf {
             .iter()
             .find(|(n, _)| *n == name)
             .map(|(_, j)| j.clone())
-            .unwrap_or_else(|| ideal("tuned/piaf"));
+            .unwrap_or_else(|| common::json_ideal("tuned/piaf"));
         common::write_scenario(&dir, &format!("{name}.json"), j);
     }
     dir
@@ -180,7 +164,7 @@ fn nine(tag: &str, replace: &[(&str, Value)]) -> PathBuf {
 
 fn verify(dir: &Path) -> (Option<i32>, String, String, Value) {
     let report = dir.join("verify.json");
-    let (code, out, err) = patwin(&[
+    let (code, out, err) = common::patwin_out(&[
         "verify",
         "--scenarios",
         dir.to_str().unwrap(),
@@ -206,7 +190,7 @@ fn verify_exits_0_when_every_experiment_passes() {
 
 #[test]
 fn verify_exits_2_when_one_experiment_fails() {
-    let mut kt = ideal("tuned/pfav");
+    let mut kt = common::json_ideal("tuned/pfav");
     kt["realism"]["model_error"] = json!({ "torque_constant": 0.2 });
     let (code, out, err, doc) = verify(&nine("exit-verify-fail", &[("pfav", kt)]));
     assert_eq!(code, Some(2), "{out}\n{err}");

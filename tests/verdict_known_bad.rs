@@ -30,15 +30,6 @@ const THRESHOLD: f64 = 0.05;
 /// not marginally.
 const CLEARLY: f64 = 2.0;
 
-/// The bundled scenario `name` as JSON, under the `ideal` profile: the paper's ideal arm, with
-/// the controller's nominal model equal to the truth (so that one injected error is the only
-/// one).
-fn ideal(name: &str) -> Value {
-    let mut j = common::json(name);
-    j["realism"] = json!({ "profile": "ideal" });
-    j
-}
-
 /// Parses `j` as the bundled scenario `name`, shortens it to [`END_S`] and runs it in-process,
 /// without recording.
 fn run(name: &str, j: &Value) -> Summary {
@@ -112,28 +103,37 @@ fn assert_passes(name: &str, s: &Summary) {
 
 #[test]
 fn base_pfav_passes() {
-    assert_passes("tuned/pfav", &run("tuned/pfav", &ideal("tuned/pfav")));
+    assert_passes(
+        "tuned/pfav",
+        &run("tuned/pfav", &common::json_ideal("tuned/pfav")),
+    );
 }
 
 #[test]
 fn base_pfai_passes() {
-    assert_passes("tuned/pfai", &run("tuned/pfai", &ideal("tuned/pfai")));
+    assert_passes(
+        "tuned/pfai",
+        &run("tuned/pfai", &common::json_ideal("tuned/pfai")),
+    );
 }
 
 #[test]
 fn base_impedance_passes() {
-    let s = run("tuned/impedance", &ideal("tuned/impedance"));
+    let s = run("tuned/impedance", &common::json_ideal("tuned/impedance"));
     assert_passes("tuned/impedance", &s);
 }
 
 #[test]
 fn base_pvai_passes() {
-    assert_passes("tuned/pvai", &run("tuned/pvai", &ideal("tuned/pvai")));
+    assert_passes(
+        "tuned/pvai",
+        &run("tuned/pvai", &common::json_ideal("tuned/pvai")),
+    );
 }
 
 #[test]
 fn base_position_passes_with_its_expected_stop() {
-    let s = run("position", &ideal("position"));
+    let s = run("position", &common::json_ideal("position"));
     assert_eq!(s.ending, Ending::ProtectiveStop, "{}", s.table());
     assert_passes("position", &s);
 }
@@ -146,7 +146,7 @@ fn base_position_passes_with_its_expected_stop() {
 ///    periodic reference (measured 43.6 % steady, 42.1 % event).
 #[test]
 fn a_torque_constant_20_percent_off_fails_the_force() {
-    let mut j = ideal("tuned/pfav");
+    let mut j = common::json_ideal("tuned/pfav");
     j["realism"]["model_error"] = json!({ "torque_constant": 0.2 });
     let s = run("tuned/pfav", &j);
     assert_objective_fails(&s, "joint_1_s periodic force", "steady");
@@ -159,7 +159,7 @@ fn a_torque_constant_20_percent_off_fails_the_force() {
 ///    limit (measured 30.6 % aperiodic impedance, 59.5 % periodic force, joint 1 saturated 31 %).
 #[test]
 fn a_nominal_inertia_30_percent_over_fails_the_impedance() {
-    let mut j = ideal("tuned/pfai");
+    let mut j = common::json_ideal("tuned/pfai");
     j["realism"]["model_error"] = json!({ "inertia": 0.3 });
     let s = run("tuned/pfai", &j);
     assert_objective_fails(&s, "joint_1_s aperiodic impedance", "steady");
@@ -171,7 +171,7 @@ fn a_nominal_inertia_30_percent_over_fails_the_impedance() {
 ///    (measured 50.9 % periodic force).
 #[test]
 fn a_force_gain_20_times_too_low_fails_the_force() {
-    let mut j = ideal("tuned/pfav");
+    let mut j = common::json_ideal("tuned/pfav");
     let kf = j["control"]["gains"]["kf"][0].as_f64().unwrap();
     j["control"]["gains"]["kf"] = json!([kf / 20.0]);
     let s = run("tuned/pfav", &j);
@@ -185,7 +185,7 @@ fn a_force_gain_20_times_too_low_fails_the_force() {
 ///    26.6 % joint 3).
 #[test]
 fn friction_the_controller_does_not_compensate_fails_the_impedance() {
-    let mut j = ideal("tuned/impedance");
+    let mut j = common::json_ideal("tuned/impedance");
     j["twin"] = json!({ "friction_scale": 3.0 });
     let s = run("tuned/impedance", &j);
     assert_objective_fails(&s, "joint_2_l whole impedance", "steady");
@@ -197,7 +197,7 @@ fn friction_the_controller_does_not_compensate_fails_the_impedance() {
 ///    16.37 s); the objectives that pass before the stop cannot make it pass.
 #[test]
 fn an_iso_hand_on_pvai_is_an_unexpected_protective_stop() {
-    let mut j = ideal("tuned/pvai");
+    let mut j = common::json_ideal("tuned/pvai");
     j["operator"]["stiffness_n_per_m"] = json!(75_000.0);
     let s = run("tuned/pvai", &j);
     let trip = s.protective_stop.as_ref().expect("a protective stop");
@@ -224,7 +224,7 @@ fn an_iso_hand_on_pvai_is_an_unexpected_protective_stop() {
 ///    stop is expected and nothing else fails (measured 0.003, 0.003, 0.010 mrad).
 #[test]
 fn a_near_zero_reference_is_not_graded() {
-    let mut j = ideal("position");
+    let mut j = common::json_ideal("position");
     let c = &mut j["commands"]["position_periodic"];
     c["x"][0]["offset"] = json!(-1e-3);
     c["x"][0]["amplitude"] = json!(1e-3);
@@ -252,7 +252,7 @@ fn a_near_zero_reference_is_not_graded() {
 ///    the current limit (measured 61.7 % of the event window, 52.8 % aperiodic position).
 #[test]
 fn a_stiff_wall_saturates_the_motor() {
-    let mut j = ideal("tuned/pfav");
+    let mut j = common::json_ideal("tuned/pfav");
     j["wall"]["stiffness_n_per_m"] = json!(8000.0);
     let s = run("tuned/pfav", &j);
     assert_failure(
@@ -276,7 +276,7 @@ fn a_stiff_wall_saturates_the_motor() {
 ///    loop holds back what no longer repeats (measured 31.4 % periodic force).
 #[test]
 fn a_2_percent_period_mismatch_fails_the_force() {
-    let mut j = ideal("tuned/pfav");
+    let mut j = common::json_ideal("tuned/pfav");
     j["control"]["pasf"]["period"] = json!(2.04);
     let s = run("tuned/pfav", &j);
     assert_objective_fails(&s, "joint_1_s periodic force", "steady");
@@ -289,7 +289,7 @@ fn a_2_percent_period_mismatch_fails_the_force() {
 ///    aperiodic position).
 #[test]
 fn a_pasf_that_does_not_separate_fails_both_parts() {
-    let mut j = ideal("tuned/pfav");
+    let mut j = common::json_ideal("tuned/pfav");
     j["control"]["pasf"]["rho"] = json!(1.0);
     j["control"]["pasf"]["rho_startup"] = json!(1.0);
     let s = run("tuned/pfav", &j);
@@ -306,7 +306,7 @@ fn a_pasf_that_does_not_separate_fails_both_parts() {
 /// ended Diverged and `patwin run` exited 1 instead of 3. A stopped touch now holds still.
 #[test]
 fn after_the_iso_hand_stop_the_braked_arm_does_not_diverge() {
-    let mut j = ideal("tuned/pvai");
+    let mut j = common::json_ideal("tuned/pvai");
     j["operator"]["stiffness_n_per_m"] = json!(75_000.0);
     let s = run("tuned/pvai", &j);
     assert_eq!(s.ending, Ending::ProtectiveStop, "{}", s.table());
@@ -323,7 +323,7 @@ fn after_the_iso_hand_stop_the_braked_arm_does_not_diverge() {
 /// 0.2 N) as a Recontact failure. Only a touch's contact is tracked now.
 #[test]
 fn a_held_grasp_never_lifts_off() {
-    let mut j = ideal("tuned/impedance");
+    let mut j = common::json_ideal("tuned/impedance");
     j["twin"] = json!({ "friction_scale": 3.0 });
     let s = run("tuned/impedance", &j);
     assert!(

@@ -48,7 +48,7 @@ pub struct ObjectiveCell {
     pub estimate: Option<f64>,
     /// The limit the truth must stay within.
     pub limit: f64,
-    /// "pass", "fail" or "ungraded".
+    /// "pass", "fail", "not_graded" (reference below its floor) or "short" (window cut short).
     pub verdict: String,
 }
 

@@ -160,3 +160,24 @@ pub fn patwin(args: &[&str]) -> (Option<i32>, String) {
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
 }
+
+/// Runs the `patwin` binary with `args`; (exit code, stdout, stderr).
+pub fn patwin_out(args: &[&str]) -> (Option<i32>, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_patwin"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// The bundled scenario `name` as JSON under the `ideal` profile: the paper's ideal arm, the
+/// controller's nominal model equal to the truth.
+pub fn json_ideal(name: &str) -> serde_json::Value {
+    let mut j = json(name);
+    j["realism"] = serde_json::json!({ "profile": "ideal" });
+    j
+}

@@ -320,15 +320,17 @@ pub struct TaskError {
 /// still, graded against its fallback reference instead.
 const ZERO_REFERENCE: f64 = 1e-9;
 
-/// Angle objectives whose reference's RMS is below this (rad) are not graded. 5 % of 1 mrad is
-/// 50 µrad: about 0.01-0.02 mm at the tool, 12 counts of joint 1's encoder at the link
-/// (2π/(8192·192) = 4 µrad) and of the order of the gear's deflection under a few N m. Below
-/// it, what is graded is the twin's sensing and friction, not the controller's objective.
+/// Angle objectives whose reference's RMS is below this (rad) are not graded. 1 mrad is 0.37 mm
+/// at joint 1's 0.37 m lever in posture (w); 5 % of it, 50 µrad, is what joint 1's 25 kN m/rad
+/// gear yields under 1.25 N m and joint 3's 2.9 kN m/rad gear under 0.15 N m, forces any
+/// contact or friction reaches. Below it, the grade measures the twin's compliance and
+/// friction, not the controller's objective.
 pub const REFERENCE_FLOOR_RAD: f64 = 1e-3;
 
 /// Force objectives whose reference's RMS is below this (N m) are not graded. 5 % of 1 N m is
-/// 0.05 N m, below the RTOB's own error on this arm (the controller's friction model is off by
-/// 10 % of a Coulomb friction of 0.3-7.7 N m): below it, the grade is the observer's error.
+/// 0.05 N m, of the order of the RTOB's own error on this arm (the controller's friction model
+/// is 10 % off joints 1-3's Coulomb friction of 1.5, 2.4 and 0.3 N m: 0.03-0.24 N m): below
+/// it, the grade is the observer's error.
 pub const REFERENCE_FLOOR_N_M: f64 = 1.0;
 
 #[derive(Debug, Clone, Default)]

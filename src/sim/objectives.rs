@@ -29,14 +29,19 @@
 //!   the disturbance would do under the joint's virtual impedance, which is what the other
 //!   part of the P/A law (or a conventional impedance control) would let it do. For a zero
 //!   velocity: the motion `Hv⁻¹ f_x`; for a zero force: the force `Hv θ_x = Jv θ̈_x + Dv θ̇_x +
-//!   Kv θ_x`. Without impedance gains such an objective has no reference and no verdict.
+//!   Kv θ_x`. Without impedance gains such an objective has no reference: not graded.
+//!
+//! The verdict: an objective passes when the truth's relative error is within the scenario's
+//! fixed threshold (never widened by what the run measured: the errors no estimate can see
+//! are reported as [`BlindSpot`]s instead), and is not graded (which fails the experiment) when
+//! its reference's RMS is below [`REFERENCE_FLOOR_RAD`] or [`REFERENCE_FLOOR_N_M`].
 
 use serde::Serialize;
 
 use crate::control::{Commands, ControlError, ControlType, ImpedanceFilter, JointTick};
 
-/// Relative RMS error an objective must stay within to pass (the target; see the
-/// README's verify table for the bounds that physics sets instead).
+/// Relative RMS error an objective must stay within to pass, unless the scenario's
+/// `verdict.threshold` says otherwise.
 pub const DEFAULT_THRESHOLD: f64 = 0.05;
 
 /// A window with less graded time than this (s), e.g. an event cut short by a protective stop,

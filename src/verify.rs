@@ -470,7 +470,12 @@ fn failure_lines(tag: &str, rep: &VerifyReport) -> String {
     let mut s = String::new();
     for e in rep.experiments.iter().filter(|e| !e.passed) {
         for f in &e.failures {
-            let _ = writeln!(s, "{tag} {} fails: {}", e.experiment, f.what);
+            let tag = if tag.is_empty() {
+                String::new()
+            } else {
+                format!("{tag} ")
+            };
+            let _ = writeln!(s, "{tag}{} fails: {}", e.experiment, f.what);
         }
     }
     s
@@ -507,7 +512,8 @@ impl VerifyReport {
                     limit(o),
                     o.verdict.label(),
                 );
-                for b in &o.blind {
+                // What the truth sees and the estimate cannot, where it fails.
+                for b in o.blind.iter().filter(|_| o.verdict == Verdict::Fail) {
                     let _ = writeln!(
                         s,
                         "{:<10}   blind {:.2} %: {}",

@@ -128,6 +128,34 @@ pub fn check_output_dir(flag: &str, path: &std::path::Path) -> anyhow::Result<()
     Ok(())
 }
 
+/// An output file must be writable before anything runs: its directory must exist
+/// ([`check_output_dir`]), the path must not be a directory, and the directory must take a new
+/// file (tried with an empty probe file, removed at once), so that a read-only directory is
+/// refused now rather than after a 40 s run.
+pub fn check_output_file(flag: &str, path: &std::path::Path) -> anyhow::Result<()> {
+    check_output_dir(flag, path)?;
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    if path.is_dir() {
+        anyhow::bail!("{flag} {}: is a directory, not a file", path.display());
+    }
+    let probe = dir.join(format!(".patwin-probe-{}", std::process::id()));
+    match std::fs::File::create(&probe) {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(e) => anyhow::bail!(
+            "{flag} {}: cannot write in {}: {}",
+            path.display(),
+            dir.display(),
+            e
+        ),
+    }
+}
+
 /// A positive, finite number of seconds given with `flag`.
 pub fn check_seconds(flag: &str, value: Option<f64>) -> anyhow::Result<()> {
     match value {
@@ -141,10 +169,10 @@ pub fn check_seconds(flag: &str, value: Option<f64>) -> anyhow::Result<()> {
 pub fn run(args: RunArgs) -> anyhow::Result<i32> {
     check_seconds("--duration", args.duration)?;
     if let Some(out) = &args.out {
-        check_output_dir("--out", out)?;
+        check_output_file("--out", out)?;
     }
     if let Some(summary) = &args.summary {
-        check_output_dir("--summary", summary)?;
+        check_output_file("--summary", summary)?;
     }
     if args.live {
         if !(args.pace >= 0.0 && args.pace.is_finite()) {
@@ -189,6 +217,24 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
         for w in setup.scenario.warnings() {
             eprintln!("warning: {}: {w}", args.scenario.display());
         }
+        // `run --duration` cuts the run (`verify` and `sweep` move the events earlier
+        // instead): say which of the scenario's events the cut leaves out.
+        let end = setup.duration_s;
+        for (k, e) in setup.scenario.events_s.iter().enumerate() {
+            if e[0] >= end {
+                eprintln!(
+                    "warning: --duration {end} s ends before events_s[{k}] ({}-{} s): the run \
+                     does not reach it (verify --duration and sweep duration_s move events \
+                     earlier; run cuts)",
+                    e[0], e[1]
+                );
+            } else if e[1] > end {
+                eprintln!(
+                    "warning: --duration {end} s cuts events_s[{k}] ({}-{} s) at {end} s",
+                    e[0], e[1]
+                );
+            }
+        }
         if let Some(d) = args.duration
             && d > setup.scenario.duration_s
         {
@@ -204,6 +250,9 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}.mcap", setup.scenario.name)));
+    if !args.no_record && args.out.is_none() && out.is_dir() {
+        anyhow::bail!("{}: is a directory, not a recording (give --out)", out.display());
+    }
     let duration = setup.duration_s;
     let show_progress = !args.quiet && !args.json && std::io::stderr().is_terminal();
     let bar = show_progress.then(|| {
@@ -306,6 +355,7 @@ fn report(args: &RunArgs, summary: &Summary) -> anyhow::Result<i32> {
             }
         ),
         Ending::Failed(r) => eprintln!("error: {}: {r}", args.scenario.display()),
+        Ending::Interrupted if args.no_record => eprintln!("interrupted"),
         Ending::Interrupted => eprintln!("interrupted: the recording holds what ran"),
         Ending::ProtectiveStop => {
             if let Some(t) = &summary.protective_stop {

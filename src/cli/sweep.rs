@@ -105,6 +105,9 @@ fn run_sweep(args: SweepRunArgs) -> anyhow::Result<i32> {
         None => Shard::from_slurm_env().map_err(|r| anyhow::anyhow!("{r}"))?,
     };
     let sweep = Sweep::load(&file)?;
+    for w in sweep.warnings() {
+        eprintln!("warning: {}: {w}", file.display());
+    }
     let dir = match &args.out {
         Some(d) => {
             super::run::check_output_dir("--out", d)?;

@@ -56,6 +56,8 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<i32> {
             format!("--out {}: cannot create its directory", args.out.display())
         })?;
     }
+    // Checked before the runs, not after them.
+    super::run::check_output_file("--out", &args.out)?;
     let mut opts = VerifyOptions::experiments(&args.scenarios);
     opts.jobs = args.jobs;
     opts.duration_s = args.duration;

@@ -26,9 +26,23 @@ pub enum ControlError {
         nyquist: f64,
         ts: f64,
     },
-    /// A period that is not a whole number of samples (within 1e-9 relative).
-    #[error("{param}: {} s is not a whole number of {} s samples", num(*.period), num(*.ts))]
+    /// A period that is not a whole number of samples (within 1e-9 relative); both values as
+    /// given, to the last digit.
+    #[error("{param}: {period} s is not a whole number of {ts} s samples")]
     PeriodNotWhole { param: String, period: f64, ts: f64 },
+    /// A period of more samples than a PASF may hold ([`MAX_PERIOD_SAMPLES`]): each separated
+    /// signal keeps one period of samples, 8 bytes each.
+    #[error(
+        "{param}: {period} s at ts = {ts} s is {} samples per separated signal ({} MB each), \
+         more than the {} samples a PASF may hold: a longer ts or a shorter period",
+        num(*.samples), num(*.samples * 8.0 / 1e6), MAX_PERIOD_SAMPLES
+    )]
+    TooManySamples {
+        param: String,
+        period: f64,
+        ts: f64,
+        samples: f64,
+    },
     /// An order of the higher-order PASF outside the supported range.
     #[error("{param}: {value} is not a supported order (1..={max})")]
     Order {
@@ -55,6 +69,7 @@ impl ControlError {
             | ControlError::Negative { param, .. }
             | ControlError::AboveNyquist { param, .. }
             | ControlError::PeriodNotWhole { param, .. }
+            | ControlError::TooManySamples { param, .. }
             | ControlError::Order { param, .. }
             | ControlError::UnknownControlType { param, .. }
             | ControlError::NeedsSeparation { param, .. } => *param = name.to_string(),
@@ -78,6 +93,7 @@ impl ControlError {
             | ControlError::Negative { param, .. }
             | ControlError::AboveNyquist { param, .. }
             | ControlError::PeriodNotWhole { param, .. }
+            | ControlError::TooManySamples { param, .. }
             | ControlError::Order { param, .. }
             | ControlError::UnknownControlType { param, .. }
             | ControlError::NeedsSeparation { param, .. } => param,
@@ -126,14 +142,28 @@ pub(crate) fn cutoff(param: &str, value: f64, ts: f64) -> Result<f64, ControlErr
     }
 }
 
+/// The most samples one period may have: a PASF keeps one period of samples per separated
+/// signal (8 bytes each), and a run separates a few dozen signals (every joint's velocity and
+/// force, the truth's), so 1e6 samples (8 MB per signal: 100 s at 10 kHz) keeps a run within a
+/// few hundred MB. The paper's Π = 2 s at 10 kHz is 20 000.
+pub const MAX_PERIOD_SAMPLES: usize = 1_000_000;
+
 /// Number of samples in `period` at `ts`: round(period/ts), rejecting a period that is not a
 /// whole number of samples within 1e-9 relative (truncation is a known porting bug:
-/// 0.3 s / 1e-4 s truncates to 2999).
+/// 0.3 s / 1e-4 s truncates to 2999) and one longer than [`MAX_PERIOD_SAMPLES`].
 pub(crate) fn whole_samples(param: &str, period: f64, ts: f64) -> Result<usize, ControlError> {
     positive("ts", ts)?;
     positive(param, period)?;
     let n = (period / ts).round();
-    if n < 1.0 || ((n * ts - period).abs() > 1e-9 * period) || n > 1e9 {
+    if n > MAX_PERIOD_SAMPLES as f64 {
+        return Err(ControlError::TooManySamples {
+            param: param.to_string(),
+            period,
+            ts,
+            samples: n,
+        });
+    }
+    if n < 1.0 || ((n * ts - period).abs() > 1e-9 * period) {
         return Err(ControlError::PeriodNotWhole {
             param: param.to_string(),
             period,
@@ -170,9 +200,20 @@ mod tests {
         let e = whole_samples("pasf.period", 0.2 * std::f64::consts::PI, 1e-4).unwrap_err();
         assert_eq!(
             e.to_string(),
-            "pasf.period: 0.62832 s is not a whole number of 0.0001 s samples"
+            "pasf.period: 0.6283185307179586 s is not a whole number of 0.0001 s samples"
         );
         assert_eq!(whole_samples("p", 0.3, 1e-4).unwrap(), 3000);
+        // The value as given, not rounded to "2 s".
+        let e = whole_samples("pasf.period", 2.00003, 1e-4).unwrap_err();
+        assert!(e.to_string().starts_with("pasf.period: 2.00003 s is not"), "{e}");
+        // ts = 1e-8 s: 2e8 samples, refused for its memory, not blamed on the period.
+        let e = whole_samples("pasf.period", 2.0, 1e-8).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "pasf.period: 2 s at ts = 0.00000001 s is 200000000 samples per separated signal \
+             (1600 MB each), more than the 1000000 samples a PASF may hold: a longer ts or a \
+             shorter period"
+        );
         assert_eq!(num(20000.0), "20000");
     }
 }

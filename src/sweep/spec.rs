@@ -425,6 +425,47 @@ impl Sweep {
         self.axes.iter().find(|a| a.path.to_string() == path)
     }
 
+    /// What a user must know before the sweep runs: where `duration_s` moves the base
+    /// scenario's aperiodic events (as `verify --duration` does), when that puts one before the
+    /// graded steady window (inside the start-up or its two settling periods) or before the run.
+    pub fn warnings(&self) -> Vec<String> {
+        let Some(d) = self.spec.duration_s else {
+            return Vec::new();
+        };
+        let Ok(s) = crate::scenario::parse(&self.scenario_path, &self.base.to_string()) else {
+            return Vec::new();
+        };
+        let shift = s.duration_s - d;
+        let pasf = &s.control.pasf;
+        let steady_from = if s.control.control_type.is_pa() {
+            pasf.t_switch + 2.0 * pasf.period
+        } else {
+            2.0 * pasf.period
+        };
+        s.events_s
+            .iter()
+            .enumerate()
+            .filter_map(|(k, e)| {
+                let (a, b) = (e[0] - shift, e[1] - shift);
+                let moved = format!(
+                    "duration_s {d} s moves the scenario's events_s[{k}] from {}-{} s to {a}-{b} s",
+                    e[0], e[1]
+                );
+                if a < 0.0 {
+                    Some(format!("{moved}: before the run starts"))
+                } else if a < steady_from {
+                    Some(format!(
+                        "{moved}: before the graded steady window starts at {steady_from} s (the \
+                         start-up and two PASF periods), so the cases do not grade it as the \
+                         scenario means"
+                    ))
+                } else {
+                    None
+                }
+            })
+            .collect()
+    }
+
     /// Number of cases.
     pub fn len(&self) -> usize {
         self.grid_len * self.samples

@@ -251,7 +251,10 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
         .clone()
         .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}.mcap", setup.scenario.name)));
     if !args.no_record && args.out.is_none() && out.is_dir() {
-        anyhow::bail!("{}: is a directory, not a recording (give --out)", out.display());
+        anyhow::bail!(
+            "{}: is a directory, not a recording (give --out)",
+            out.display()
+        );
     }
     let duration = setup.duration_s;
     let show_progress = !args.quiet && !args.json && std::io::stderr().is_terminal();

@@ -205,7 +205,10 @@ mod tests {
         assert_eq!(whole_samples("p", 0.3, 1e-4).unwrap(), 3000);
         // The value as given, not rounded to "2 s".
         let e = whole_samples("pasf.period", 2.00003, 1e-4).unwrap_err();
-        assert!(e.to_string().starts_with("pasf.period: 2.00003 s is not"), "{e}");
+        assert!(
+            e.to_string().starts_with("pasf.period: 2.00003 s is not"),
+            "{e}"
+        );
         // ts = 1e-8 s: 2e8 samples, refused for its memory, not blamed on the period.
         let e = whole_samples("pasf.period", 2.0, 1e-8).unwrap_err();
         assert_eq!(

@@ -156,6 +156,45 @@ pub fn check_output_file(flag: &str, path: &std::path::Path) -> anyhow::Result<(
     }
 }
 
+/// What a recording takes per tick (bytes), about: every per-tick topic at the tick rate, as
+/// written (zstd). Measured on the bundled runs: 660 for PVAF's one controlled joint, 1030 for
+/// PVAI's three; the larger, so as not to promise space that is not there.
+pub const RECORDING_BYTES_PER_TICK: f64 = 1030.0;
+
+/// Refuses a recording of `ticks` ticks that would not fit in the free space of `out`'s file
+/// system (and warns when it would take more than half of it), before the run.
+fn check_space(out: &std::path::Path, ticks: f64) -> anyhow::Result<()> {
+    let dir = out
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty() && d.is_dir())
+        .unwrap_or(std::path::Path::new("."));
+    let Ok(st) = nix::sys::statvfs::statvfs(dir) else {
+        return Ok(());
+    };
+    let free = st.blocks_available() as f64 * st.fragment_size() as f64;
+    let need = ticks * RECORDING_BYTES_PER_TICK;
+    if need > free {
+        anyhow::bail!(
+            "{}: the recording would take about {:.1} GB ({ticks:.0} ticks at about {:.0} bytes \
+             each) and {} has {:.1} GB free: --no-record, or a shorter --duration",
+            out.display(),
+            need / 1e9,
+            RECORDING_BYTES_PER_TICK,
+            dir.display(),
+            free / 1e9
+        );
+    }
+    if need > 0.5 * free {
+        eprintln!(
+            "warning: {}: the recording will take about {:.1} GB of the {:.1} GB free",
+            out.display(),
+            need / 1e9,
+            free / 1e9
+        );
+    }
+    Ok(())
+}
+
 /// A positive, finite number of seconds given with `flag`.
 pub fn check_seconds(flag: &str, value: Option<f64>) -> anyhow::Result<()> {
     match value {
@@ -255,6 +294,9 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
             "{}: is a directory, not a recording (give --out)",
             out.display()
         );
+    }
+    if !args.no_record {
+        check_space(&out, (setup.duration_s / setup.scenario.ts_s).round())?;
     }
     let duration = setup.duration_s;
     let show_progress = !args.quiet && !args.json && std::io::stderr().is_terminal();

@@ -482,6 +482,14 @@ fn failure_lines(tag: &str, rep: &VerifyReport) -> String {
 }
 
 impl VerifyReport {
+    /// True when an experiment could not run: its scenario did not load or build, or its run
+    /// failed (a recording error). A divergence is a result, not an error.
+    pub fn has_errors(&self) -> bool {
+        self.experiments
+            .iter()
+            .any(|e| e.ending.is_none() || matches!(e.ending, Some(Ending::Failed(_))))
+    }
+
     /// The tables: one row per objective (truth-graded, the estimate beside it, the reference
     /// it grades), then the experiments' conditions ([`conditions_table`]) and why each
     /// failing experiment failed.

@@ -165,3 +165,21 @@ fn ctrl_c_without_a_recording_speaks_of_none() {
     assert!(err.contains("interrupted"), "{err}");
     assert!(!err.contains("recording"), "{err}");
 }
+
+#[test]
+fn a_recording_larger_than_the_free_space_is_refused() {
+    // 1e12 s at 10 kHz: about 1e19 bytes of recording, more than any disk.
+    let dir = temp_dir("too-long");
+    let mut j = json("pvaf");
+    j["duration_s"] = serde_json::json!(1e12);
+    let p = write_scenario(&dir, "long.json", j);
+    let out = dir.join("long.mcap");
+    let (code, stdout, err) =
+        patwin_out(&["run", p.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(code, Some(1), "{stdout}\n{err}");
+    assert!(
+        err.contains("long.mcap: the recording would take about") && err.contains("GB free"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}

@@ -138,7 +138,8 @@ fn diverging_gains_stop_the_run_with_a_reason_and_a_finalized_recording() {
         out.to_str().unwrap(),
         "--quiet",
     ]);
-    assert_eq!(code, Some(1), "{err}");
+    // The physics' verdict on the gains (exit 2), not an error of the input (1).
+    assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("diverged"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
     let rec = patwin::record::read::summarize(&out).unwrap();

@@ -39,7 +39,7 @@ fn graded(name: &str, profile: Option<Profile>) -> Summary {
 /// PVAF, aperiodic force over the steady window: the first-order PASF's interference through
 /// the stiff periodic position loop.
 ///
-/// The loops (Kf·Kj = 1540 s⁻² and Ki = 6400 s⁻²) are much faster than Π = 2 s, so every period
+/// The loops (Kf·Kj = 1000-4600 s⁻² and Ki = 6400 s⁻²) are much faster than Π = 2 s, so every period
 /// k of the lifted PASF (`p_k = λ(θ_k + θ_{k-1}) + (1 - 2λ)p_{k-1}`, λ = ρΠ/(2 + ρΠ)) is an
 /// equilibrium of the two laws, `Ki(0 - p_k) + Kf(c_k - Kj(θ_k - p_k)) = 0`, with the wall's
 /// joint stiffness Kj = K r². In the event period (c_1 = c, the -100 N relief) the periodic
@@ -47,10 +47,10 @@ fn graded(name: &str, profile: Option<Profile>) -> Summary {
 /// the ghost has doubled: with `a = (Kf Kj - Ki)/(Kf Kj)`, `θ2 = aλ(2 - 2λ)θ1/(1 - aλ)`,
 /// `p2 = λθ2 + λ(2 - 2λ)θ1`, `e2 = -Kj(θ2 - p2)`. The run ends inside that period, the event's
 /// interior and the graded part after it last 1.5 s each and the rest of the window carries
-/// nothing, so the relative RMS error over the window is `sqrt(e1² + e2²)/|c|`. At K = 2.3 kN/m
-/// (r = 0.366 m) and Kf = 5: e1/c = 0.040, steady 0.0864 (measured 0.0863), which needed a
-/// bound of 9.1 %; Kf = 15 (the scenario now) gives e1/c = 0.014 and steady 0.030. An error in
-/// the derivation's inputs (ρ, Π, Ki, Kf, K) moves this number.
+/// nothing, so the relative RMS error over the window is `sqrt(e1² + e2²)/|c|`. Table III's
+/// Kf = 5 on the paper scenario's 1.5 kN/m wall (r = 0.366 m): e1/c = 0.060, steady 0.128
+/// (measured 0.0600 and 0.127 on the ideal twin); the tuned Kf = 15 on 2.3 kN/m: e1/c = 0.014.
+/// An error in the derivation's inputs (ρ, Π, Ki, Kf, K) moves this number.
 fn pvaf_interference(name: &str) -> (f64, f64) {
     let s = load(name);
     let setup = patwin::scenario::Setup::build(s.clone(), &scenario_path(name), None).unwrap();
@@ -284,4 +284,17 @@ fn piaf_passes_ideal_and_fails_realistic() {
             conditions: &[],
         },
     );
+}
+
+/// Every shipped scenario, the paper's and the tuned, is graded against the default 5 %: no
+/// global threshold of its own, no per-objective one, so that nothing passes by a limit.
+#[test]
+fn every_shipped_scenario_uses_the_default_limit() {
+    for dir in ["", "tuned/"] {
+        for name in patwin::verify::EXPERIMENTS {
+            let s = load(&format!("{dir}{name}"));
+            assert_eq!(s.verdict.threshold, 0.05, "{dir}{name}");
+            assert!(s.verdict.objectives.is_empty(), "{dir}{name}");
+        }
+    }
 }

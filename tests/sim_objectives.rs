@@ -424,3 +424,85 @@ fn a_reference_below_its_floor_is_not_graded_however_small_the_error() {
     // The aperiodic force (3.5 N m RMS) is above its floor and passes.
     assert_eq!(find(&o, Part::Aperiodic, "steady").verdict, Verdict::Pass);
 }
+
+#[test]
+fn a_force_reference_below_its_floor_is_not_graded() {
+    // PFAV's periodic force with 0.5 N m RMS of command on a 10 N m preload, held to 1 %: below
+    // the 1 N m floor, not graded however small the error.
+    let s = Spec {
+        control: ControlType::Pfav,
+        imp: (0.0, 0.0, 0.0),
+        events: vec![],
+        overrides: vec![],
+        end: 10.0,
+        kt_error: 0.0,
+        compliance: 0.0,
+    };
+    let amplitude = 0.5 * 2f64.sqrt();
+    let o = grade(&s, f64::INFINITY, |t| {
+        let f = 10.0 + amplitude * (W * t).sin();
+        let c = Commands {
+            f_p: f,
+            theta_a: 0.5,
+            ..Commands::default()
+        };
+        let x = Signals {
+            f_p: 10.0 + 0.99 * amplitude * (W * t).sin(),
+            theta_a: 0.5,
+            ..Signals::default()
+        };
+        (c, x, x)
+    });
+    let p = find(&o, Part::Periodic, "steady");
+    assert!(
+        (p.truth.reference_rms - 0.5).abs() < 1e-2,
+        "{}",
+        p.truth.reference_rms
+    );
+    assert_eq!(
+        p.reference_floor,
+        patwin::sim::objectives::REFERENCE_FLOOR_N_M
+    );
+    assert_eq!(p.verdict, Verdict::NotGraded);
+}
+
+#[test]
+fn a_scenario_threshold_other_than_5_percent_is_marked_as_set_by_the_scenario() {
+    let joints = ["j".to_string()];
+    let mut ev = Evaluator::new(&EvaluatorSpec {
+        control: ControlType::Position,
+        joints: &joints,
+        impedance: &[(0.0, 0.0, 0.0)],
+        theta0: &[0.5],
+        preload: &[0.0],
+        ts: TS,
+        steady_from: 2.0,
+        end: 6.0,
+        events: &[],
+        arc_radius: None,
+        threshold: 0.5,
+        overrides: &[],
+        torque_constant_error: &[],
+        gear_compliance: &[],
+    })
+    .unwrap();
+    for k in 0..=6000 {
+        let t = k as f64 * TS;
+        let m = 0.1 * (W * t).sin();
+        let c = Commands {
+            theta_p: 0.5 + m,
+            ..Commands::default()
+        };
+        let x = Signals {
+            theta: 0.5 + 0.8 * m,
+            ..Signals::default()
+        };
+        ev.push(t, &[c], &[x], &[x], true);
+    }
+    let o = &ev.objectives()[0];
+    assert_eq!((o.threshold, o.verdict), (0.5, Verdict::Pass));
+    assert!(
+        o.threshold_set_by_scenario,
+        "a 50 % limit is the scenario's, and says so"
+    );
+}

@@ -141,6 +141,30 @@ fn base_position_passes_with_its_expected_stop() {
 // ---------------------------------------------------------------------------------------------
 // The defects, one per case.
 
+/// 0. Position's expected stop, tripped at the wrong time: the same ISO hand touching at 5 s
+///    instead of in the scenario's event (16-18.8 s here) stops the arm at about 5.7 s, a stop
+///    the scenario does not mean, which fails it (and leaves 1.7 s of steady window graded).
+#[test]
+fn an_expected_stop_outside_the_event_fails() {
+    let mut j = common::json_ideal("position");
+    // shift_events moves the touch 20 s earlier with the events: 25 s becomes 5 s.
+    j["operator"]["touch"]["touch_time_s"] = json!(25.0);
+    let s = run("position", &j);
+    let trip = s
+        .protective_stop
+        .as_ref()
+        .expect("the ISO hand trips the stop");
+    assert!(trip.time_s < 7.0, "{}", trip.time_s);
+    assert_failure(&s, FailureKind::ProtectiveStop, "protective stop at ");
+    assert!(
+        s.failures
+            .iter()
+            .any(|f| f.what.contains("outside the scenario's events")),
+        "{:#?}",
+        s.failures
+    );
+}
+
 /// 1. PFAV, Ktn = 1.2 Kt: the RTOB reads the motor's torque 20 % high, so the force loop holds
 ///    the wall at 1/1.2 of the command, 17 % of the ~175 N total force: 44 % of the 66 N
 ///    periodic reference (measured 43.6 % steady, 42.1 % event).

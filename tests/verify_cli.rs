@@ -33,7 +33,8 @@ fn verify_grades_what_it_finds_and_names_what_it_cannot_read() {
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stdout}\n{stderr}");
+    // Experiments that cannot be read are errors: exit 1, after the others ran and were graded.
+    assert_eq!(out.status.code(), Some(1), "{stdout}\n{stderr}");
     assert!(stdout.contains("1 of 9 experiments pass"), "{stdout}");
     assert!(stdout.contains("pfai"), "{stdout}");
 

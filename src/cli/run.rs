@@ -90,10 +90,12 @@ pub fn interrupt_flag() -> Arc<AtomicBool> {
 
 /// Exit code of a run when the experiment passed.
 pub const EXIT_PASS: i32 = 0;
-/// Exit code of an error: bad input, a failed output, a divergence.
+/// Exit code of an error: bad input, a failed output or recording.
 pub const EXIT_ERROR: i32 = 1;
-/// Exit code of a run that ended but failed as an experiment: an objective over its limit or
-/// not graded, current saturation, an unexpected re-contact (and `verify`: any experiment).
+/// Exit code of a run that ran and failed as an experiment: an objective over its limit or not
+/// graded, current saturation, an unexpected re-contact, a divergence (the physics' verdict on
+/// the gains, not an error of the input), an expected stop that did not come (and `verify`:
+/// any experiment).
 pub const EXIT_VERDICT_FAILED: i32 = 2;
 /// Exit code of a run that a protective stop the scenario does not expect ended.
 pub const EXIT_SAFETY_STOP: i32 = 3;
@@ -102,11 +104,13 @@ pub const EXIT_INTERRUPTED: i32 = 130;
 
 /// Exit code of a run: [`EXIT_PASS`] when it passed as an experiment, [`EXIT_SAFETY_STOP`] for
 /// an unexpected protective stop, [`EXIT_VERDICT_FAILED`] for any other failure of the
-/// verdict, [`EXIT_ERROR`] when it diverged or failed, [`EXIT_INTERRUPTED`] on Ctrl-C.
+/// verdict (a divergence included), [`EXIT_ERROR`] when the run failed (its recording, its
+/// commands), [`EXIT_INTERRUPTED`] on Ctrl-C.
 pub fn exit_code(summary: &Summary) -> i32 {
     match summary.ending {
         Ending::Interrupted => EXIT_INTERRUPTED,
-        Ending::Diverged(_) | Ending::Failed(_) => EXIT_ERROR,
+        Ending::Failed(_) => EXIT_ERROR,
+        Ending::Diverged(_) => EXIT_VERDICT_FAILED,
         Ending::Completed | Ending::ProtectiveStop if summary.unexpected_stop() => EXIT_SAFETY_STOP,
         Ending::Completed | Ending::ProtectiveStop if summary.passed() => EXIT_PASS,
         Ending::Completed | Ending::ProtectiveStop => EXIT_VERDICT_FAILED,
@@ -391,7 +395,7 @@ fn report(args: &RunArgs, summary: &Summary) -> anyhow::Result<i32> {
     match &summary.ending {
         Ending::Failed(r) if nothing_ran => eprintln!("error: {r}"),
         Ending::Diverged(r) => eprintln!(
-            "error: {}: diverged: {r}{}",
+            "diverged: {}: {r}{}",
             args.scenario.display(),
             if args.no_record {
                 ""

@@ -43,7 +43,8 @@ pub enum RealismChoice {
     Both,
 }
 
-/// Exit 0 when every experiment passes, 2 when one fails, 1 on an error, 130 on Ctrl-C (the
+/// Exit 0 when every experiment passes, 2 when one fails, 1 when one could not run (a file that
+/// does not load or build, a recording that failed) or on a bad flag, 130 on Ctrl-C (the
 /// report holds what ran).
 pub fn run(args: VerifyArgs) -> anyhow::Result<i32> {
     if let Some(d) = args.duration
@@ -63,13 +64,14 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<i32> {
     opts.duration_s = args.duration;
     opts.record_dir = args.record.clone();
     opts.interrupt = Some(super::run::interrupt_flag());
-    let (json, passed) = match args.realism {
+    let (json, passed, errors) = match args.realism {
         Some(RealismChoice::Both) => {
             opts.realism = Some(Profile::Ideal);
             let ideal = verify(&opts);
             opts.realism = Some(Profile::Realistic);
             let realistic = verify(&opts);
             let passed = ideal.passed && realistic.passed;
+            let errors = ideal.has_errors() || realistic.has_errors();
             let json = serde_json::to_string_pretty(&serde_json::json!({
                 "ideal": ideal,
                 "realistic": realistic,
@@ -78,7 +80,7 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<i32> {
             if !args.json {
                 print!("{}", crate::verify::comparison_table(&ideal, &realistic));
             }
-            (json, passed)
+            (json, passed, errors)
         }
         choice => {
             opts.realism = choice.map(|c| match c {
@@ -89,7 +91,11 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<i32> {
             if !args.json {
                 print!("{}", report.table());
             }
-            (serde_json::to_string_pretty(&report)?, report.passed)
+            (
+                serde_json::to_string_pretty(&report)?,
+                report.passed,
+                report.has_errors(),
+            )
         }
     };
     crate::output::write_atomic(&args.out, json.as_bytes())
@@ -104,10 +110,12 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<i32> {
         .as_ref()
         .is_some_and(|f| f.load(std::sync::atomic::Ordering::SeqCst));
     Ok(if interrupted {
-        130
+        super::run::EXIT_INTERRUPTED
+    } else if errors {
+        super::run::EXIT_ERROR
     } else if passed {
-        0
+        super::run::EXIT_PASS
     } else {
-        2
+        super::run::EXIT_VERDICT_FAILED
     })
 }

@@ -436,7 +436,7 @@ impl Operator {
         };
         self.last_shift = shift;
         let (target, target_vel) = match (follow, self.ride) {
-            _ if self.frozen.is_some() => (self.frozen.unwrap_or(self.hand), Vector3::zeros()),
+            _ if let Some(frozen) = self.frozen => (frozen, Vector3::zeros()),
             // Riding on the touched link: the scripted path moved as the link has moved from
             // where it was at the start.
             (true, Some((body, start_inv))) => {

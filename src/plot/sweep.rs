@@ -1357,7 +1357,7 @@ fn draw_heat(
         .copied()
         .filter(|l| heat.scale.contains(*l))
         .collect();
-    // Limits that differ from case to case (derived rooms): their range, marked at its ends
+    // Limits that differ from case to case (set by the scenario, or by a sweep axis on verdict.threshold): their range, marked at its ends
     // and joined, one label.
     let span = shown_limits.len() > 2;
     if span {

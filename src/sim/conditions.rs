@@ -24,8 +24,12 @@ pub const RECONTACT_PEAK_S: f64 = 0.05;
 pub struct WindowSaturation {
     /// "steady" or "event".
     pub window: String,
+    /// The window's start (s).
     pub from_s: f64,
+    /// Its real end (s): the last tick counted, earlier than planned when the run stopped.
     pub until_s: f64,
+    /// True when the run ended (a stop, a divergence) before the window's planned end.
+    pub cut_short: bool,
     /// The joint with the most ticks at its current limit in the window.
     pub joint: String,
     /// Its ticks at the limit over the window's ticks.
@@ -41,11 +45,15 @@ pub struct SaturationMonitor {
     ticks: Vec<u64>,
     /// Saturated ticks per span and joint.
     saturated: Vec<Vec<u64>>,
+    /// The last tick counted in each span (s).
+    last: Vec<f64>,
+    /// The tick (s), to tell a window cut short.
+    ts: f64,
 }
 
 impl SaturationMonitor {
     /// The steady span (`steady_from` to `end`) and each event's whole span, for `n` joints.
-    pub fn new(steady_from: f64, end: f64, events: &[[f64; 2]], n: usize) -> Self {
+    pub fn new(steady_from: f64, end: f64, events: &[[f64; 2]], n: usize, ts: f64) -> Self {
         let mut spans = vec![("steady", steady_from, end)];
         spans.extend(
             events
@@ -56,6 +64,8 @@ impl SaturationMonitor {
         Self {
             ticks: vec![0; spans.len()],
             saturated: vec![vec![0; n]; spans.len()],
+            last: vec![f64::NEG_INFINITY; spans.len()],
+            ts,
             spans,
         }
     }
@@ -66,6 +76,7 @@ impl SaturationMonitor {
         for (k, (_, from, until)) in self.spans.iter().enumerate() {
             if t >= *from && t <= *until {
                 self.ticks[k] += 1;
+                self.last[k] = t;
                 for (j, c) in self.saturated[k].iter_mut().enumerate() {
                     if at_limit(j) {
                         *c += 1;
@@ -91,7 +102,8 @@ impl SaturationMonitor {
                 WindowSaturation {
                     window: name.to_string(),
                     from_s: *from,
-                    until_s: *until,
+                    until_s: self.last[k],
+                    cut_short: self.last[k] + 1.5 * self.ts < *until,
                     joint: names.get(j).cloned().unwrap_or_default(),
                     fraction: c as f64 / self.ticks[k] as f64,
                 }
@@ -190,7 +202,7 @@ mod tests {
 
     #[test]
     fn saturation_is_counted_over_the_whole_event() {
-        let mut m = SaturationMonitor::new(14.0, 40.0, &[[36.0, 38.0]], 2);
+        let mut m = SaturationMonitor::new(14.0, 40.0, &[[36.0, 38.0]], 2, 1e-3);
         let ts = 1e-3;
         for k in 0..40_000 {
             let t = k as f64 * ts;

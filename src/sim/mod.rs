@@ -12,6 +12,7 @@ pub mod sink;
 mod stages;
 pub mod summary;
 pub mod truth;
+pub mod verdict;
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -259,8 +260,9 @@ fn finish(
         warnings.push(format!("no objectives: {note}"));
     }
     let saturation_windows = st.saturation.report(&st.names);
-    let failures = failures(
+    let failures = verdict::failures(
         &s.verdict,
+        &s.events_s,
         &ending,
         trip.as_ref(),
         &objectives,
@@ -301,137 +303,6 @@ fn finish(
         tick_us,
         live: None,
     }
-}
-
-/// Why a run fails as an experiment: objectives over their limits or below their floors, and
-/// the conditions of [`conditions`] (an unexpected stop, saturation, re-contacts, a
-/// divergence).
-fn failures(
-    verdict: &crate::scenario::VerdictSpec,
-    ending: &Ending,
-    trip: Option<&crate::contact::Trip>,
-    objectives: &[Objective],
-    objectives_note: Option<&str>,
-    saturation: &[conditions::WindowSaturation],
-    contacts: &[(crate::scenario::ContactBody, &conditions::ContactHistory)],
-) -> Vec<Failure> {
-    let mut out = Vec::new();
-    let mut fail = |kind, what: String| out.push(Failure { kind, what });
-    match ending {
-        Ending::Diverged(r) => fail(FailureKind::Diverged, format!("diverged: {r}")),
-        Ending::Failed(r) => fail(FailureKind::Ended, format!("failed: {r}")),
-        Ending::Interrupted => fail(FailureKind::Ended, "interrupted".into()),
-        Ending::Completed | Ending::ProtectiveStop => {}
-    }
-    match (trip, verdict.expect_protective_stop) {
-        (Some(t), false) => fail(
-            FailureKind::ProtectiveStop,
-            format!(
-                "protective stop at {:.4} s: {} {:.1} N ({})",
-                t.time_s, t.body, t.force_n, t.reason
-            ),
-        ),
-        (None, true) if matches!(ending, Ending::Completed) => fail(
-            FailureKind::ProtectiveStop,
-            "the scenario expects a protective stop (verdict.expect_protective_stop) and none \
-             tripped"
-                .into(),
-        ),
-        _ => {}
-    }
-    for o in objectives {
-        let label = o.label();
-        match o.verdict {
-            Verdict::Fail => fail(
-                FailureKind::Objective,
-                format!(
-                    "{label}: {} > {:.1} %{}",
-                    objectives::percent(o.truth.relative_rms_error),
-                    100.0 * o.threshold,
-                    if o.threshold_set_by_scenario {
-                        " (set by the scenario)"
-                    } else {
-                        ""
-                    }
-                ),
-            ),
-            Verdict::NotGraded => {
-                let (r, floor, unit) = if o.units == "rad" {
-                    (1e3 * o.truth.reference_rms, 1e3 * o.reference_floor, "mrad")
-                } else {
-                    (o.truth.reference_rms, o.reference_floor, "N m")
-                };
-                fail(
-                    FailureKind::NotGraded,
-                    format!(
-                        "{label}: not graded, its reference ({}) is {r:.3} {unit} RMS, below the \
-                         {floor} {unit} floor",
-                        o.reference
-                    ),
-                )
-            }
-            Verdict::Pass | Verdict::Short => {}
-        }
-    }
-    if !objectives.iter().any(|o| {
-        matches!(
-            o.verdict,
-            Verdict::Pass | Verdict::Fail | Verdict::NotGraded
-        )
-    }) && !matches!(
-        ending,
-        Ending::Diverged(_) | Ending::Failed(_) | Ending::Interrupted
-    ) {
-        fail(
-            FailureKind::NoObjectives,
-            format!(
-                "no objective was graded{}",
-                objectives_note
-                    .map(|n| format!(": {n}"))
-                    .unwrap_or_default()
-            ),
-        );
-    }
-    for w in saturation
-        .iter()
-        .filter(|w| w.fraction > conditions::SATURATION_LIMIT)
-    {
-        fail(
-            FailureKind::Saturation,
-            format!(
-                "{} at its current limit {:.1} % of the {} window {:.1}-{:.1} s (limit {:.0} %)",
-                w.joint,
-                100.0 * w.fraction,
-                w.window,
-                w.from_s,
-                w.until_s,
-                100.0 * conditions::SATURATION_LIMIT
-            ),
-        );
-    }
-    for (body, h) in contacts {
-        if h.recontacts.is_empty() || verdict.expect_recontact.contains(body) {
-            continue;
-        }
-        let name = match body {
-            crate::scenario::ContactBody::Wall => "wall",
-            crate::scenario::ContactBody::Operator => "operator",
-        };
-        let r = &h.recontacts[0];
-        fail(
-            FailureKind::Recontact,
-            format!(
-                "the {name} left the arm and touched it again {} time(s): first at {:.4} s after \
-                 {:.1} ms off, peak {:.1} N (worst {:.1} N)",
-                h.recontacts.len(),
-                r.time_s,
-                1e3 * r.gap_s,
-                r.peak_n,
-                h.worst_peak_n()
-            ),
-        );
-    }
-    out
 }
 
 fn safety_note(setup: &Setup) -> String {

@@ -347,9 +347,9 @@ struct Acc {
     ref_sq: f64,
     alt_sq: f64,
     /// What a torque-constant error scales (the force, or an impedance's prescribed motion
-    /// f/Hv), for the torque-constant room.
+    /// f/Hv), for the torque-constant blind spot.
     sig_sq: f64,
-    /// The graded part of the true external force (for the gear-compliance room).
+    /// The graded part of the true external force (for the gear-compliance blind spot).
     force_sq: f64,
 }
 
@@ -701,7 +701,8 @@ impl Evaluator {
                             && b.window.as_deref().is_none_or(|w| w == *window)
                     })
                     .map(|b| (b.threshold, b.why.clone(), true))
-                    .unwrap_or((self.threshold, None, false));
+                    // A scenario's own global threshold is marked as set by it too.
+                    .unwrap_or((self.threshold, None, self.threshold != DEFAULT_THRESHOLD));
                 let floor = if force {
                     REFERENCE_FLOOR_N_M
                 } else {

@@ -145,7 +145,7 @@ impl Stages {
             truth: TruthObserver::new(pasf, ts, m).ok(),
             estimator_grader: EstimatorGrader::new(m, steady_from, &s.events_s),
             saturated_ticks: vec![0; n],
-            saturation: SaturationMonitor::new(steady_from, setup.duration_s, &s.events_s, n),
+            saturation: SaturationMonitor::new(steady_from, setup.duration_s, &s.events_s, n, ts),
             wall_contact: ContactHistory::default(),
             operator_contact: ContactHistory::default(),
             operator_touches: setup.environment.operator().is_some_and(|o| o.is_touch()),

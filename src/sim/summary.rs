@@ -339,8 +339,9 @@ impl Summary {
             line(
                 "verdict",
                 &format!(
-                    "FAIL ({pass} pass, {fail} fail, {} reasons)",
-                    self.failures.len()
+                    "FAIL ({pass} pass, {fail} fail; {} reason{})",
+                    self.failures.len(),
+                    if self.failures.len() == 1 { "" } else { "s" }
                 ),
             );
             for f in &self.failures {

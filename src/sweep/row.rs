@@ -143,7 +143,8 @@ impl Row {
         Some(Row {
             case,
             params,
-            passed: ending == CaseEnding::Completed && s.passed(),
+            // A stop the scenario expects is part of a pass, as in `run` and `verify`.
+            passed: s.passed(),
             ending,
             reason,
             objectives,

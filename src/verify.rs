@@ -424,19 +424,19 @@ pub fn conditions_table(reports: &[(&str, &VerifyReport)]) -> String {
                     )
                 })
                 .collect();
-            let sat = x
-                .worst_saturation
-                .as_ref()
-                .filter(|w| w.fraction > 0.0)
-                .map(|w| {
+            let sat = match &x.worst_saturation {
+                // No graded window ran (the run ended before its first).
+                None => "-".to_string(),
+                Some(w) if w.fraction == 0.0 => "0".to_string(),
+                Some(w) => {
                     format!(
                         "{:.2}% {} {}",
                         100.0 * w.fraction,
                         w.joint.strip_prefix("joint_").unwrap_or(&w.joint),
                         w.window
                     )
-                })
-                .unwrap_or_else(|| "0".into());
+                }
+            };
             let rc = if x.wall_recontacts + x.operator_recontacts == 0 {
                 "0".to_string()
             } else {

@@ -185,14 +185,32 @@ fn force_fails_by_a_release_bounce_ideal_and_by_its_torque_constant_realistic() 
 
 #[test]
 fn impedance_fails_on_joint_3_with_table_iii_gains() {
+    // The admittance loop tracks the prescribed motion through a PD whose DOB-limited stiffness
+    // Jn·Ki·g/ω is far below Kv: e/θ_imp ≈ ω(Kv - Jn·Ki)/(g·Jn·Ki) at the operator's π rad/s.
+    let s = load("impedance");
+    let g = &s.control.gains;
+    let (jn, ki, kv, gc) = (g.jn[1], g.ki[1], g.kv[1], g.g[1]);
+    let w = std::f64::consts::PI;
+    let derived = w * (kv - jn * ki) / (gc * jn * ki);
+    assert!((derived - 0.317).abs() < 0.002, "{derived}");
     for p in [Profile::Ideal, Profile::Realistic] {
-        check(
+        let summary = check(
             "impedance",
             p,
             Expected {
                 objectives: &["joint_3_u whole impedance"],
                 conditions: &[],
             },
+        );
+        let o = summary
+            .objectives
+            .iter()
+            .find(|o| o.name == "joint_3_u whole impedance")
+            .unwrap();
+        let measured = o.truth.relative_rms_error.unwrap();
+        assert!(
+            (measured - derived).abs() < 0.1 * derived,
+            "{p}: measured {measured:.4} against the derivation {derived:.4}"
         );
     }
 }

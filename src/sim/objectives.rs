@@ -269,6 +269,9 @@ pub struct Objective {
     /// Diagnostics only: they never move the limit.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub blind: Vec<BlindSpot>,
+    /// The truth's relative error minus the estimate's ([`Objective::blind_gap`]): what the
+    /// controller does not see of its own error.
+    pub blind_gap: Option<f64>,
     pub verdict: Verdict,
     /// "rad" or "N m".
     pub units: &'static str,
@@ -714,6 +717,10 @@ impl Evaluator {
                 } else {
                     Vec::new()
                 };
+                let blind_gap = truth
+                    .relative_rms_error
+                    .zip(estimate.relative_rms_error)
+                    .map(|(t, e)| t - e);
                 let graded_s = tr.sources[0].windows[w].n as f64 * self.ts;
                 let verdict = match truth.relative_rms_error {
                     _ if graded_s < MIN_WINDOW_S => Verdict::Short,
@@ -754,6 +761,7 @@ impl Evaluator {
                     threshold_why: why,
                     reference_floor: floor,
                     blind,
+                    blind_gap,
                     verdict,
                     units: if force { "N m" } else { "rad" },
                 });

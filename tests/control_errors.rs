@@ -68,7 +68,8 @@ fn messages() {
     let e = Pasf::new(0.2 * std::f64::consts::PI, 0.01, 1e-4).unwrap_err();
     assert_eq!(
         e.to_string(),
-        "pasf.period: 0.62832 s is not a whole number of 0.0001 s samples"
+        // The value as given, to the last digit (issue 24: "2 s" for 2.00003).
+        "pasf.period: 0.6283185307179586 s is not a whole number of 0.0001 s samples"
     );
     assert!(
         Pasf::new(2.0, 0.0, 1e-4)

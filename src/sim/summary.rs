@@ -181,7 +181,8 @@ impl Summary {
         self.failures.is_empty()
     }
 
-    /// True when the run ended in a protective stop the scenario did not expect.
+    /// True when the run ended in a protective stop the scenario did not expect, or in one
+    /// outside the scenario's events where it expects one (exit 3).
     pub fn unexpected_stop(&self) -> bool {
         self.failures
             .iter()

@@ -26,6 +26,11 @@ struct Spec {
 }
 
 fn evaluator(s: &Spec) -> Evaluator {
+    evaluator_with(s, 0.05)
+}
+
+/// [`evaluator`] with the scenario's threshold `threshold` instead of the default 5 %.
+fn evaluator_with(s: &Spec, threshold: f64) -> Evaluator {
     let joints = ["j".to_string()];
     Evaluator::new(&EvaluatorSpec {
         control: s.control,
@@ -38,7 +43,7 @@ fn evaluator(s: &Spec) -> Evaluator {
         end: s.end,
         events: &s.events,
         arc_radius: None,
-        threshold: 0.05,
+        threshold,
         overrides: &s.overrides,
         torque_constant_error: &[s.kt_error],
         gear_compliance: &[s.compliance],
@@ -52,7 +57,17 @@ fn grade(
     stop_at: f64,
     f: impl Fn(f64) -> (Commands, Signals, Signals),
 ) -> Vec<Objective> {
-    let mut ev = evaluator(s);
+    grade_with(s, 0.05, stop_at, f)
+}
+
+/// [`grade`] against the scenario's threshold `threshold`.
+fn grade_with(
+    s: &Spec,
+    threshold: f64,
+    stop_at: f64,
+    f: impl Fn(f64) -> (Commands, Signals, Signals),
+) -> Vec<Objective> {
+    let mut ev = evaluator_with(s, threshold);
     let n = (s.end / TS).round() as usize;
     for k in 0..=n {
         let t = k as f64 * TS;
@@ -468,26 +483,17 @@ fn a_force_reference_below_its_floor_is_not_graded() {
 
 #[test]
 fn a_scenario_threshold_other_than_5_percent_is_marked_as_set_by_the_scenario() {
-    let joints = ["j".to_string()];
-    let mut ev = Evaluator::new(&EvaluatorSpec {
+    let s = Spec {
         control: ControlType::Position,
-        joints: &joints,
-        impedance: &[(0.0, 0.0, 0.0)],
-        theta0: &[0.5],
-        preload: &[0.0],
-        ts: TS,
-        steady_from: 2.0,
+        imp: (0.0, 0.0, 0.0),
+        events: vec![],
+        overrides: vec![],
         end: 6.0,
-        events: &[],
-        arc_radius: None,
-        threshold: 0.5,
-        overrides: &[],
-        torque_constant_error: &[],
-        gear_compliance: &[],
-    })
-    .unwrap();
-    for k in 0..=6000 {
-        let t = k as f64 * TS;
+        kt_error: 0.0,
+        compliance: 0.0,
+    };
+    // The truth tracks 80 % of the motion: a 20 % error, within the scenario's 50 %.
+    let o = grade_with(&s, 0.5, f64::INFINITY, |t| {
         let m = 0.1 * (W * t).sin();
         let c = Commands {
             theta_p: 0.5 + m,
@@ -497,9 +503,9 @@ fn a_scenario_threshold_other_than_5_percent_is_marked_as_set_by_the_scenario() 
             theta: 0.5 + 0.8 * m,
             ..Signals::default()
         };
-        ev.push(t, &[c], &[x], &[x], true);
-    }
-    let o = &ev.objectives()[0];
+        (c, x, x)
+    });
+    let o = &o[0];
     assert_eq!((o.threshold, o.verdict), (0.5, Verdict::Pass));
     assert!(
         o.threshold_set_by_scenario,

@@ -3,8 +3,9 @@
 //! one-line errors for bad metrics and axes; and a real tiny sweep drawn through the command
 //! line.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use patwin::plot::sweep::{BOUNDARY, NO_VALUE, SweepPlotOptions, compact, plot_sweep};
 use patwin::sweep::spec::{AxisSpec, PlotSpec};
@@ -369,18 +370,14 @@ fn one_axis_draws_lines_with_the_limit() {
     let _ = std::fs::remove_dir_all(&one);
 }
 
+/// `patwin sweep plot DIR args`: (exit code, stdout, stderr).
 fn patwin(args: &[&str], dir: &Path) -> (Option<i32>, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_patwin"))
-        .args(["sweep", "plot"])
-        .arg(dir)
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    let dir = dir.to_str().unwrap();
+    let all: Vec<&str> = ["sweep", "plot", dir]
+        .into_iter()
+        .chain(args.iter().copied())
+        .collect();
+    common::patwin_out(&all)
 }
 
 #[test]

@@ -304,6 +304,17 @@ fn one_usize() -> usize {
 }
 
 impl Scenario {
+    /// When the objectives' steady window begins (s): after the start-up and two PASF periods
+    /// for a P/A control, after two periods for a conventional one.
+    pub fn steady_from(&self) -> f64 {
+        let pasf = &self.control.pasf;
+        if self.control.control_type.is_pa() {
+            pasf.t_switch + 2.0 * pasf.period
+        } else {
+            2.0 * pasf.period
+        }
+    }
+
     /// Moves every aperiodic event (command windows that start after t = 0, `events_s`, the
     /// operator's touch, a grasp whose motion starts with an event) `dt` seconds earlier and shortens the run by `dt`: e.g. the paper's
     /// events at 36-38 s happen at 16-18 s of a 20 s run, still two PASF periods after the

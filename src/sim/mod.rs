@@ -264,8 +264,7 @@ fn finish(
     }
     let saturation_windows = st.saturation.report(&st.names);
     let failures = verdict::failures(
-        &s.verdict,
-        &s.events_s,
+        s,
         &ending,
         trip.as_ref(),
         &objectives,

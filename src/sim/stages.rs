@@ -69,11 +69,7 @@ impl Stages {
         let controlled_names: Vec<String> =
             setup.controlled.iter().map(|&j| names[j].clone()).collect();
         let pasf = &s.control.pasf;
-        let steady_from = if s.control.control_type.is_pa() {
-            pasf.t_switch + 2.0 * pasf.period
-        } else {
-            2.0 * pasf.period
-        };
+        let steady_from = s.steady_from();
         let imp: Vec<(f64, f64, f64)> = (0..m)
             .map(|k| {
                 let g = &s.control.gains;

@@ -4,7 +4,7 @@
 //! [`Failure`] with its numbers; a run passes when there is none.
 
 use crate::contact::Trip;
-use crate::scenario::{ContactBody, VerdictSpec};
+use crate::scenario::{ContactBody, Scenario};
 use crate::sim::conditions::{self, ContactHistory, WindowSaturation};
 use crate::sim::objectives::{self, Objective, Verdict};
 use crate::sim::summary::{Ending, Failure, FailureKind};
@@ -12,10 +12,8 @@ use crate::sim::summary::{Ending, Failure, FailureKind};
 /// Why a run fails as an experiment: objectives over their limits or below their floors, and
 /// the conditions of [`conditions`] (an unexpected stop, saturation, re-contacts, a
 /// divergence).
-#[allow(clippy::too_many_arguments)] // one argument per thing the verdict weighs
 pub fn failures(
-    verdict: &VerdictSpec,
-    events: &[[f64; 2]],
+    scenario: &Scenario,
     ending: &Ending,
     trip: Option<&Trip>,
     objectives: &[Objective],
@@ -23,6 +21,7 @@ pub fn failures(
     saturation: &[WindowSaturation],
     contacts: &[(ContactBody, &ContactHistory)],
 ) -> Vec<Failure> {
+    let (verdict, events) = (&scenario.verdict, &scenario.events_s);
     let mut out = Vec::new();
     let mut fail = |kind, what: String| out.push(Failure { kind, what });
     match ending {

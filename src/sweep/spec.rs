@@ -436,12 +436,7 @@ impl Sweep {
             return Vec::new();
         };
         let shift = s.duration_s - d;
-        let pasf = &s.control.pasf;
-        let steady_from = if s.control.control_type.is_pa() {
-            pasf.t_switch + 2.0 * pasf.period
-        } else {
-            2.0 * pasf.period
-        };
+        let steady_from = s.steady_from();
         s.events_s
             .iter()
             .enumerate()

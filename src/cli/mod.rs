@@ -6,6 +6,7 @@ pub mod analyze;
 pub mod bench;
 pub mod check;
 pub mod figures;
+pub mod impact;
 pub mod inspect;
 pub mod plot;
 pub mod run;
@@ -26,6 +27,10 @@ pub enum Command {
     /// Run a scenario headless and record it as MCAP; exit 0 when it passes as an experiment,
     /// 2 when its verdict fails, 3 on an unexpected protective stop, 1 on an error.
     Run(run::RunArgs),
+    /// A scenario's first contact as an impact: peak force and duration against ISO/TS 15066's
+    /// two-body model v sqrt(mu k), with the robot's effective mass from the twin's model; exit
+    /// 0 within the body region's transient limit, 2 above it or without contact.
+    Impact(impact::ImpactArgs),
     /// Validate scenarios and the robot files they name, without running.
     Check(check::CheckArgs),
     /// Frequency responses: the PASF (analytic and measured) and the complementary sensitivity.
@@ -64,6 +69,7 @@ pub fn main() -> i32 {
     let result: anyhow::Result<i32> = match cli.command {
         Command::Inspect(a) => inspect::run(a),
         Command::Run(a) => run::run(a),
+        Command::Impact(a) => impact::run(a),
         Command::Check(a) => check::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Analyze { cmd } => analyze::run(cmd),

@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 
 pub use compliant::ContactPoint;
 pub use law::ContactLaw;
-pub use operator::{Grasp, Operator, OperatorMode, OperatorParams, PathComponent, Touch};
+pub use operator::{Grasp, Mover, Operator, OperatorMode, OperatorParams, PathComponent, Touch};
 pub use pfl::{ImpactReport, PflWorst, PowerForceLimiting};
 pub use region::{BodyRegion, RegionFigures};
 pub use safety::{ForceLimit, Monitor, OperatorLimit, Trip};
@@ -221,8 +221,23 @@ pub struct Environment {
     operator_limit: Option<ForceLimit>,
     /// Power and force limiting for a touching body region.
     pfl: Option<PowerForceLimiting>,
+    /// A free-flight touch whose arm moves ([`operator::Mover::Arm`]), until it is launched.
+    launch: Option<ArmLaunch>,
     trip: Option<Trip>,
     forces: ContactForces,
+}
+
+/// The arm's launch into a resting body region.
+#[derive(Debug, Clone, Copy)]
+struct ArmLaunch {
+    /// When (s).
+    time_s: f64,
+    /// The link and the point on it (m, in the link's frame) that meets the region.
+    link: usize,
+    local: Point3<f64>,
+    /// The touch's direction (unit, world): the arm's point moves against it.
+    direction: Vector3<f64>,
+    speed_m_per_s: f64,
 }
 
 /// The place `name` (a URDF link of the arm or a frame on one) of `desc`: its link, the pose of
@@ -471,6 +486,20 @@ impl Environment {
             }
         };
         let mut grasp_name = None;
+        let launch = match (&operator, target) {
+            (Some(p), Some((link, local, ..))) => p
+                .touch
+                .as_ref()
+                .filter(|t| t.free_flight && t.moving == operator::Mover::Arm)
+                .map(|t| ArmLaunch {
+                    time_s: t.launch_time_s(),
+                    link,
+                    local,
+                    direction: Vector3::from(t.direction).normalize(),
+                    speed_m_per_s: t.speed_m_per_s,
+                }),
+            _ => None,
+        };
         let operator = match (operator, target) {
             (Some(p), Some((link, local, name, _))) => {
                 let body = twin.handles().bodies[link];
@@ -572,6 +601,7 @@ impl Environment {
             operator_sensor: ForceSensor::new(dt),
             operator_limit,
             pfl,
+            launch,
             trip: None,
             forces: ContactForces::default(),
         })
@@ -586,6 +616,12 @@ impl Environment {
         let t = twin.time();
         let dt = twin.params().ts;
         let step = twin.steps() + 1;
+        if let Some(l) = self.launch
+            && t + dt >= l.time_s
+        {
+            self.launch = None;
+            self.launch_arm(twin, &l);
+        }
         let (world, wrenches) = twin.world_and_wrenches();
         if let Some(w) = &self.wall {
             w.before_step(world, wrenches);
@@ -595,6 +631,23 @@ impl Environment {
         }
         self.apply_contacts(world, wrenches);
         self.wrenches_at_step = Some(step);
+    }
+
+    /// Gives the arm's point of `l` the launch speed against the touch direction (the whole
+    /// velocity of the point), as an impulse there would
+    /// ([`PowerForceLimiting::launch_velocities`]); a launch that is due after a
+    /// protective stop, or that no joint can make, does nothing.
+    fn launch_arm(&self, twin: &mut Twin, l: &ArmLaunch) {
+        let Some(pfl) = &self.pfl else { return };
+        if twin.is_stopped() {
+            return;
+        }
+        let point = twin.link_pose(l.link) * l.local;
+        let velocity = -l.direction * l.speed_m_per_s;
+        if let Some(qd) = pfl.launch_velocities(twin, l.link, &point, &velocity) {
+            // Finite by construction (a positive-definite solve); nothing to refuse.
+            let _ = twin.set_joint_velocities(&qd);
+        }
     }
 
     /// The compliant contacts of the wall and the palm with the arm at the current state: each

@@ -144,6 +144,35 @@ pub struct Touch {
     /// rests where it is, for an arm moving into it.
     #[serde(default)]
     pub free_flight: bool,
+    /// With `free_flight`: what moves at `speed_m_per_s` towards the other. `body_region` (the
+    /// default): the region is launched, the arm is where its controller keeps it. `arm`: the
+    /// region rests free at `standoff_m` and the arm is launched instead at `touch_time_s -
+    /// standoff_m / speed_m_per_s`: its point at `offset_m` on `link` is given the velocity
+    /// `-speed_m_per_s · direction` by the least-energy change of the joint velocities that
+    /// does it (an impulse at that point, `Δq̇ = M⁻¹ Jᵀ Λ Δv`). Give it with `control.off` so
+    /// that no controller brakes the arm, and a standoff of a millimetre or so: the arm then
+    /// coasts against its joint friction, and the speed at contact is the impact report's.
+    #[serde(default)]
+    pub moving: Mover,
+}
+
+/// What moves in a free-flight touch ([`Touch::moving`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mover {
+    /// The body region, launched at the touch's speed.
+    #[default]
+    BodyRegion,
+    /// The arm, launched at the touch's speed into the resting region.
+    Arm,
+}
+
+impl Touch {
+    /// When a free flight's mover is launched (s): it then reaches the other at
+    /// `touch_time_s`.
+    pub fn launch_time_s(&self) -> f64 {
+        self.touch_time_s - self.standoff_m / self.speed_m_per_s
+    }
 }
 
 /// Hold the arm and move it along an aperiodic path from `start_s`.
@@ -289,6 +318,16 @@ impl Operator {
                     return Err(ContactError::invalid(
                         "operator",
                         "depth_m, hold_s, standoff_m and touch_time_s must be >= 0",
+                    ));
+                }
+                if let OperatorMode::Touch(t) = &mode
+                    && t.moving == Mover::Arm
+                    && !t.free_flight
+                {
+                    return Err(ContactError::invalid(
+                        "operator.touch.moving",
+                        "'arm' needs free_flight: true (the body region rests free where the \
+                         arm meets it)",
                     ));
                 }
                 if !(params.friction >= 0.0 && params.friction.is_finite()) {
@@ -493,8 +532,12 @@ impl Operator {
             // launch time, then nothing but the contact.
             let rb = &world.bodies[body];
             self.hand = Point3::from(convert::to_na_vector(rb.translation()));
-            let launch = touch.touch_time_s - touch.standoff_m / touch.speed_m_per_s;
-            if self.frozen.is_none() && t < launch && t + dt >= launch {
+            let launch = touch.launch_time_s();
+            if touch.moving == Mover::BodyRegion
+                && self.frozen.is_none()
+                && t < launch
+                && t + dt >= launch
+            {
                 let d = Vector3::from(touch.direction).normalize();
                 wrenches.add_force(body, &(d * (self.mass_kg() * touch.speed_m_per_s / dt)));
             }
@@ -598,6 +641,14 @@ impl Operator {
     /// The palm pad's collider (touch only).
     pub fn palm_collider(&self) -> Option<ColliderHandle> {
         self.palm.map(|(_, c)| c)
+    }
+
+    /// The touch, if the operator touches.
+    pub fn touch(&self) -> Option<&Touch> {
+        match &self.mode {
+            OperatorMode::Touch(t) => Some(t),
+            OperatorMode::Grasp(_) => None,
+        }
     }
 
     /// True for a touch (palm pad), false for a grasp.

@@ -12,7 +12,7 @@
 //! v_max; it also reports the run's first contact as an impact: its speed, m_R, the predicted
 //! and the measured peak and its duration.
 
-use nalgebra::{DVector, Point3, Vector3};
+use nalgebra::{DVector, Matrix3xX, Point3, Vector3};
 use rapier3d_f64::prelude::*;
 use serde::Serialize;
 
@@ -54,6 +54,10 @@ pub struct ImpactReport {
     pub stiffness_n_per_m: f64,
     /// ISO/TS 15066's peak `v √(μ k)` (N).
     pub predicted_peak_n: f64,
+    /// The transient limit the peak is held to (N) and the permissible speed it gives,
+    /// `F_transient / √(μ k)` (m/s).
+    pub limit_n: f64,
+    pub v_max_m_per_s: f64,
     /// The largest force of the contact, true and as the monitor's sensor read it while it
     /// lasted (N).
     pub peak_n: f64,
@@ -98,6 +102,27 @@ impl PowerForceLimiting {
         }
     }
 
+    /// The arm's mobility at the world point `point` of link `link` (0 = base) along the unit
+    /// direction `u`, at the twin's current state: `Jᵀu` and `M⁻¹ Jᵀ u` (the joint velocities
+    /// per unit impulse along `u`); `None` if the mass matrix is not positive definite.
+    fn mobility(
+        &self,
+        twin: &Twin,
+        link: usize,
+        point: &Point3<f64>,
+        u: &Vector3<f64>,
+    ) -> Option<(DVector<f64>, DVector<f64>)> {
+        let n = twin.dof();
+        let mut ju = DVector::zeros(n);
+        for j in 0..link.min(n) {
+            let (axis, origin) = twin.joint_axis(j);
+            ju[j] = u.dot(&axis.cross(&(point - origin)));
+        }
+        let m = self.model.mass_matrix(&twin.state().position);
+        let x = m.cholesky()?.solve(&ju);
+        Some((ju, x))
+    }
+
     /// The robot's effective mass (kg) at the world point `point` of link `link` (0 = base)
     /// along the unit direction `u`, at the twin's current state: `1 / (uᵀ J M⁻¹ Jᵀ u)`.
     /// Infinite where no joint moves the point along `u`.
@@ -108,21 +133,47 @@ impl PowerForceLimiting {
         point: &Point3<f64>,
         u: &Vector3<f64>,
     ) -> f64 {
-        let n = twin.dof();
-        let mut ju = DVector::zeros(n);
-        for j in 0..link.min(n) {
-            let (axis, origin) = twin.joint_axis(j);
-            ju[j] = u.dot(&axis.cross(&(point - origin)));
-        }
-        let m = self.model.mass_matrix(&twin.state().position);
-        match m.cholesky() {
-            Some(c) => {
-                let x = c.solve(&ju);
+        match self.mobility(twin, link, point, u) {
+            Some((ju, x)) => {
                 let inv = ju.dot(&x);
                 if inv > 0.0 { 1.0 / inv } else { f64::INFINITY }
             }
             None => f64::NAN,
         }
+    }
+
+    /// The joint velocities (rad/s) after an impulse at the world point `point` of link
+    /// `link` that gives the point the velocity `velocity` (m/s, world): the least-energy
+    /// change of the twin's current joint velocities that does it, `Δq̇ = M⁻¹ Jᵀ Λ Δv` with
+    /// `Λ⁻¹ = J M⁻¹ Jᵀ` (in the least-squares sense where fewer than three joints move the
+    /// point). `None` where the mass matrix is not positive definite or no joint moves the
+    /// point.
+    pub fn launch_velocities(
+        &self,
+        twin: &Twin,
+        link: usize,
+        point: &Point3<f64>,
+        velocity: &Vector3<f64>,
+    ) -> Option<Vec<f64>> {
+        let n = twin.dof();
+        let mut j = Matrix3xX::zeros(n);
+        for k in 0..link.min(n) {
+            let (axis, origin) = twin.joint_axis(k);
+            j.set_column(k, &axis.cross(&(point - origin)));
+        }
+        let m = self.model.mass_matrix(&twin.state().position);
+        let minv_jt = m.cholesky()?.solve(&j.transpose());
+        let lambda_inv = &j * &minv_jt;
+        let qd = DVector::from_column_slice(&twin.state().velocity);
+        let dv = velocity - &j * &qd;
+        let svd = lambda_inv.svd(true, true);
+        let top = svd.singular_values.max();
+        if !(top > 0.0) {
+            return None;
+        }
+        let f = svd.solve(&dv, top * 1e-9).ok()?;
+        let out = qd + minv_jt * f;
+        Some(out.iter().copied().collect())
     }
 
     /// `√(μ k)` for a robot mass `m_r` (kg): the peak force per unit speed (N s/m).
@@ -171,7 +222,14 @@ impl PowerForceLimiting {
             return;
         };
         let first_touch = self.first == First::Waiting && touching;
-        if near.closing_m_per_s <= 0.0 && !first_touch {
+        // μ ≤ m_H, so the ratio is at most this: a tick that cannot beat the worst so far
+        // needs no mass matrix (the result is the same; a steady press costs nothing here).
+        let bound = near.closing_m_per_s
+            * (self.region.mass_kg * self.region.stiffness_n_per_m).sqrt()
+            / self.transient_n;
+        let could_be_worst =
+            near.closing_m_per_s > 0.0 && self.worst.as_ref().is_none_or(|w| bound > w.ratio);
+        if !could_be_worst && !first_touch {
             return;
         }
         let m_r = self.effective_mass(twin, link, &near.point, &near.normal);
@@ -200,6 +258,8 @@ impl PowerForceLimiting {
                 region_mass_kg: self.region.mass_kg,
                 stiffness_n_per_m: self.region.stiffness_n_per_m,
                 predicted_peak_n: v * z,
+                limit_n: self.transient_n,
+                v_max_m_per_s: self.transient_n / z,
                 peak_n: force_n,
                 sensed_peak_n: sensed_n,
                 duration_s: 0.0,

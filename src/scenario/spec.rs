@@ -136,6 +136,12 @@ pub struct ControlSpec {
     /// Position control holding the joints that are not controlled.
     #[serde(default)]
     pub hold: HoldSpec,
+    /// The controller is off: every drive gives the current of the nominal model's gravity
+    /// torque at the measured posture and nothing else, so that the arm coasts
+    /// gravity-compensated (an impact on an arm no controller brakes). The controllers still
+    /// run on the measurements and are recorded; their currents are not applied.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub off: bool,
 }
 
 /// Gains per controlled joint (arrays as long as `joints`; absent ones are 0).

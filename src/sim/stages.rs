@@ -52,6 +52,9 @@ pub(super) struct Stages {
     pub task_space: crate::scenario::TaskSpace,
     /// The contact forces of the last step.
     pub forces: ContactForces,
+    /// With `control.off`: per joint, the nominal amperes per newton metre (1 / (N Ktn)) that
+    /// turn the nominal gravity torque into the drive's current.
+    gravity_only: Option<Vec<f64>>,
 }
 
 impl Stages {
@@ -157,6 +160,13 @@ impl Stages {
             ),
             task_space: setup.commands.task_space(),
             forces: ContactForces::default(),
+            gravity_only: s.control.off.then(|| {
+                setup
+                    .nominal_joints
+                    .iter()
+                    .map(|j| 1.0 / (j.gear_ratio * j.ktn))
+                    .collect()
+            }),
         }
     }
 
@@ -198,7 +208,10 @@ impl Stages {
                 cmd: self.cmds_all[j],
             };
             let out = setup.controllers[j].step(&input);
-            self.currents[j] = out.current;
+            self.currents[j] = match &self.gravity_only {
+                Some(per_nm) => self.tau_g[j] * per_nm[j],
+                None => out.current,
+            };
             self.ticks.push(out);
         }
     }

@@ -4,7 +4,8 @@
 //! PVAI's fingertip pressing the forearm (scenarios/pvai.json, its touch moved to 0.05 s; the
 //! arm without gravity holds its posture). Measured at that state, with nothing stepping:
 //! - `contact law`: [`compliant::contacts_of`], the pass that turns the narrow phase's tracked
-//!   points into forces (every pair of the fingertip's collider);
+//!   points into forces (every pair of the fingertip's collider), and the same for one body
+//!   paired with every shape of the arm;
 //! - `nearest`: [`compliant::nearest_of`], the closest point that power and force limiting
 //!   reads;
 //! - `environment`: the environment's whole share of a tick (`before_step` and `after_step`:
@@ -19,6 +20,7 @@ use nalgebra::Vector3;
 use patwin::contact::{Environment, compliant};
 use patwin::robot::RobotDescription;
 use patwin::twin::{Twin, TwinParams};
+use rapier3d_f64::prelude::*;
 
 /// The twin at posture (b) without gravity and PVAI's fingertip pressing the forearm.
 fn pressing() -> (Twin, Environment) {
@@ -61,6 +63,43 @@ fn bench(c: &mut Criterion) {
             })
         },
     );
+    // Every arm shape paired: a second, 0.4 m ball of the hand's groups through the whole arm,
+    // one step for the narrow phase to pair it with all of them (no fingertip reaches that
+    // many; this is the law's cost per tick for seven pairs against one body).
+    let (mut all_twin, all_env) = pressing();
+    let ball = {
+        let tool = all_twin.link_pose(3).translation.vector;
+        let w = all_twin.world_mut();
+        let body = w.insert_body(RigidBodyBuilder::fixed().translation(
+            patwin::twin::convert::vector(&(tool * 0.5)),
+        ));
+        w.insert_collider(
+            ColliderBuilder::ball(0.4)
+                .density(0.0)
+                .collision_groups(patwin::contact::groups::hand(true))
+                .solver_groups(InteractionGroups::none()),
+            Some(body),
+        )
+    };
+    all_twin.step();
+    let all_world = all_twin.world();
+    let all_pairs = all_world.narrow_phase.contact_pairs_with(ball).count();
+    let mut all_out = Vec::with_capacity(8);
+    compliant::contacts_of(all_world, ball, &law, mass, &mut all_out);
+    let touching = all_out.len();
+    c.bench_function(
+        &format!(
+            "contact law: one body against {touching} of {arm_shapes} arm shapes ({all_pairs} pairs)"
+        ),
+        |b| {
+            b.iter(|| {
+                all_out.clear();
+                compliant::contacts_of(all_world, black_box(ball), &law, mass, &mut all_out);
+                black_box(all_out.len())
+            })
+        },
+    );
+    drop(all_env);
     c.bench_function("nearest: fingertip on the forearm", |b| {
         b.iter(|| black_box(compliant::nearest_of(world, black_box(finger))))
     });

@@ -289,3 +289,40 @@ fn the_arm_moving_into_a_resting_hand_peaks_as_iso_s_two_body_model() {
         );
     }
 }
+
+/// A preloaded wall starts at rest in equilibrium on the probe: its face is built pressed in by
+/// preload / k_surface, the first step already has the contact (a shape query, the narrow
+/// phase not having run) and the plate's centre of mass (which the engine sets only at the first
+/// step: the contact's moment was taken about a stale point), so the plate does not take the
+/// preload as a step. On the 1000 N/mm
+/// face the 0.2 kg plate would otherwise overshoot to about twice it (PFAI's wall peaked at
+/// 215 N at start-up, against 169 N over its run). The arm is held still (its joints' friction
+/// far above anything here) so that only the wall moves.
+#[test]
+fn a_preloaded_wall_starts_in_equilibrium_on_the_probe() {
+    let desc = desc();
+    for name in ["pfai", "pvaf", "force"] {
+        let wall = load(name).wall.expect("a wall experiment");
+        let preload = wall.preload_n;
+        let mut params = TwinParams::from_description(&desc);
+        params.gravity_z = 0.0;
+        for p in &mut params.joints {
+            p.coulomb_friction = 1e6;
+            p.breakaway_friction = 1e6;
+        }
+        let mut twin = Twin::new(&desc, params, desc.posture("w").unwrap()).unwrap();
+        let mut env =
+            Environment::build(&mut twin, &desc, Some(wall), None, Default::default()).unwrap();
+        let mut worst = 0.0f64;
+        for k in 0..2_000 {
+            step(&mut twin, &mut env);
+            let f = env.forces().wall_n;
+            assert!(f > 0.0, "{name}: no wall force at step {k}");
+            worst = worst.max((f - preload).abs());
+        }
+        assert!(
+            worst < 1e-3 * preload,
+            "{name}: the wall force left its {preload} N preload by {worst:.3} N"
+        );
+    }
+}

@@ -117,19 +117,62 @@ fn for_each_point(
     }
 }
 
-/// The other collider's velocity relative to the environment's at `point` (m/s, world).
+/// The velocity of collider `other`'s body relative to collider `env`'s at `point` (m/s,
+/// world).
 fn relative_velocity(
     world: &PhysicsWorld,
-    pair: &ContactPair,
-    env_first: bool,
+    env: &Collider,
+    other: &Collider,
     point: &Point3<f64>,
 ) -> Vector3<f64> {
+    point_velocity(world, other, point) - point_velocity(world, env, point)
+}
+
+/// The pair's (environment's, other) colliders.
+fn pair_colliders<'a>(
+    world: &'a PhysicsWorld,
+    pair: &ContactPair,
+    env_first: bool,
+) -> (&'a Collider, &'a Collider) {
     let (c1, c2) = (
         &world.colliders[pair.collider1],
         &world.colliders[pair.collider2],
     );
-    let (env, other) = if env_first { (c1, c2) } else { (c2, c1) };
-    point_velocity(world, other, point) - point_velocity(world, env, point)
+    if env_first { (c1, c2) } else { (c2, c1) }
+}
+
+/// The contact of `law` between the environment's collider `env` and `other` (handle `handle`)
+/// penetrating by `depth` (m) at `point` along `normal` (from `env` into `other`), at the
+/// bodies' current velocities; `light_mass_kg` and `dt` (s) round the friction
+/// ([`ContactLaw::friction`]).
+#[allow(clippy::too_many_arguments)]
+fn law_contact(
+    world: &PhysicsWorld,
+    env: &Collider,
+    other: &Collider,
+    handle: ColliderHandle,
+    point: Point3<f64>,
+    normal: Vector3<f64>,
+    depth: f64,
+    law: &ContactLaw,
+    light_mass_kg: f64,
+    dt: f64,
+) -> ContactPoint {
+    let v = relative_velocity(world, env, other, &point);
+    let closing = -v.dot(&normal);
+    let normal_n = law.normal(depth, closing);
+    let slip = v + normal * closing;
+    let min_slip = law.friction * normal_n * dt / light_mass_kg;
+    let force = normal * normal_n + law.friction(normal_n, &slip, min_slip);
+    ContactPoint {
+        other: handle,
+        point,
+        normal,
+        depth_m: depth,
+        depth_rate_m_per_s: closing,
+        normal_n,
+        force,
+    }
 }
 
 /// The closest tracked point of `env` to any collider it has a contact pair with.
@@ -146,7 +189,8 @@ pub fn nearest_of(world: &PhysicsWorld, env: ColliderHandle) -> Option<Nearest> 
         if let Some((point, normal, gap)) = closest
             && best.is_none_or(|b| gap < b.gap_m)
         {
-            let v = relative_velocity(world, pair, env_first, &point);
+            let (env_co, other_co) = pair_colliders(world, pair, env_first);
+            let v = relative_velocity(world, env_co, other_co, &point);
             best = Some(Nearest {
                 other,
                 point,
@@ -192,20 +236,73 @@ pub fn contacts_of(
             continue;
         }
         let point = Point3::from(weighted / weight);
-        let v = relative_velocity(world, pair, env_first, &point);
-        let closing = -v.dot(&normal);
-        let normal_n = law.normal(deepest, closing);
-        let slip = v + normal * closing;
-        let min_slip = law.friction * normal_n * dt / light_mass_kg;
-        let force = normal * normal_n + law.friction(normal_n, &slip, min_slip);
-        out.push(ContactPoint {
+        let (env_co, other_co) = pair_colliders(world, pair, env_first);
+        out.push(law_contact(
+            world,
+            env_co,
+            other_co,
             other,
             point,
             normal,
-            depth_m: deepest,
-            depth_rate_m_per_s: closing,
-            normal_n,
-            force,
-        });
+            deepest,
+            law,
+            light_mass_kg,
+            dt,
+        ));
+    }
+}
+
+/// Appends to `out` the compliant contacts of `env` with the colliders `others` where the
+/// bodies are before the first step, when the narrow phase has not run yet: each penetrating
+/// pair's deepest point from a direct shape query (one point per pair; its force as
+/// [`contacts_of`] would give it). Bodies built pressed together (the preloaded wall on the
+/// probe) then carry their force from the first step.
+pub fn initial_contacts_of(
+    world: &PhysicsWorld,
+    env: ColliderHandle,
+    others: impl IntoIterator<Item = ColliderHandle>,
+    law: &ContactLaw,
+    light_mass_kg: f64,
+    out: &mut Vec<ContactPoint>,
+) {
+    let dt = world.integration_parameters.dt;
+    let Some(e) = world.colliders.get(env) else {
+        return;
+    };
+    let pe = convert::pose(&collider_pose(world, e));
+    for handle in others {
+        let Some(o) = world.colliders.get(handle) else {
+            continue;
+        };
+        if !o.is_enabled() || !o.collision_groups().test(e.collision_groups()) {
+            continue;
+        }
+        let po = convert::pose(&collider_pose(world, o));
+        let Ok(Some(c)) = rapier3d_f64::parry::query::contact(&pe, e.shape(), &po, o.shape(), 0.0)
+        else {
+            continue;
+        };
+        if c.dist >= 0.0 {
+            continue;
+        }
+        // parry's normal1 points from env's shape outwards, into the other one.
+        let normal = convert::to_na_vector(c.normal1);
+        let (p1, p2) = (
+            convert::to_na_vector(c.point1),
+            convert::to_na_vector(c.point2),
+        );
+        let point = Point3::from((p1 + p2) * 0.5);
+        out.push(law_contact(
+            world,
+            e,
+            o,
+            handle,
+            point,
+            normal,
+            -c.dist,
+            law,
+            light_mass_kg,
+            dt,
+        ));
     }
 }

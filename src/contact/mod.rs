@@ -629,7 +629,7 @@ impl Environment {
         if let Some(op) = &mut self.operator {
             op.before_step(world, wrenches, t, dt, tool_shift);
         }
-        self.apply_contacts(world, wrenches);
+        self.apply_contacts(world, wrenches, step == 1);
         self.wrenches_at_step = Some(step);
     }
 
@@ -653,7 +653,14 @@ impl Environment {
     /// The compliant contacts of the wall and the palm with the arm at the current state: each
     /// one's force on its arm link and its negative on the environment's body, at the contact
     /// point; summed per link for the truth torques and per body for the forces reported.
-    fn apply_contacts(&mut self, world: &PhysicsWorld, wrenches: &mut crate::twin::BodyWrenches) {
+    /// `first_step`: before the twin's first step, when the narrow phase has not run
+    /// ([`compliant::initial_contacts_of`]).
+    fn apply_contacts(
+        &mut self,
+        world: &PhysicsWorld,
+        wrenches: &mut crate::twin::BodyWrenches,
+        first_step: bool,
+    ) {
         self.contacts.clear();
         for w in &mut self.link_wrenches {
             w.force = Vector3::zeros();
@@ -677,7 +684,12 @@ impl Environment {
         ];
         for (kind, collider, env_body, law, mass) in bodies.into_iter().flatten() {
             self.scratch.clear();
-            compliant::contacts_of(world, collider, &law, mass, &mut self.scratch);
+            if first_step {
+                let arm = self.arm.iter().map(|a| a.collider);
+                compliant::initial_contacts_of(world, collider, arm, &law, mass, &mut self.scratch);
+            } else {
+                compliant::contacts_of(world, collider, &law, mass, &mut self.scratch);
+            }
             for c in &self.scratch {
                 let Some(a) = self.arm.iter().find(|a| a.collider == c.other) else {
                     continue;

@@ -377,6 +377,8 @@ impl Operator {
                         .solver_groups(InteractionGroups::none()),
                     Some(body),
                 );
+                // Its mass properties now, as the first step would (see `Wall::build`).
+                world.bodies[body].recompute_mass_properties_from_colliders(&world.colliders);
                 if on_link {
                     let pose = convert::to_na_pose(world.bodies[grasped].position());
                     op.ride = Some((grasped, pose.inverse()));

@@ -147,7 +147,12 @@ impl Wall {
         }
         // Direction of positive motion of the probe about the axis.
         let normal = Unit::new_normalize(axis.cross(&radial));
-        let face = probe_center + normal.into_inner() * probe_radius;
+        // The face starts pressed into the probe by preload/k of its surface, so that the
+        // surface carries the preload from the first tick: the plate starts at rest in
+        // equilibrium (a face that only touched would take the preload as a step, and the
+        // plate would overshoot to about twice it against its stiff surface).
+        let pressed = p.preload_n / p.surface.stiffness_n_per_m;
+        let face = probe_center + normal.into_inner() * (probe_radius - pressed);
         let centre = face + normal.into_inner() * (PLATE[0] / 2.0);
         // Plate box: x along the normal, z along the hinge axis.
         let rot = nalgebra::UnitQuaternion::from_basis_unchecked(&[
@@ -232,6 +237,10 @@ impl Wall {
                 .solver_groups(InteractionGroups::none()),
             Some(body),
         );
+        // Its mass properties now, as the first step would: a force queued before that step
+        // (the preload's contact) turns about the body's centre of mass, which is not set
+        // until then.
+        world.bodies[body].recompute_mass_properties_from_colliders(&world.colliders);
         Ok(Self {
             params,
             body,

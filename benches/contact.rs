@@ -70,9 +70,9 @@ fn bench(c: &mut Criterion) {
     let ball = {
         let tool = all_twin.link_pose(3).translation.vector;
         let w = all_twin.world_mut();
-        let body = w.insert_body(RigidBodyBuilder::fixed().translation(
-            patwin::twin::convert::vector(&(tool * 0.5)),
-        ));
+        let body = w.insert_body(
+            RigidBodyBuilder::fixed().translation(patwin::twin::convert::vector(&(tool * 0.5))),
+        );
         w.insert_collider(
             ColliderBuilder::ball(0.4)
                 .density(0.0)
@@ -87,6 +87,17 @@ fn bench(c: &mut Criterion) {
     let mut all_out = Vec::with_capacity(8);
     compliant::contacts_of(all_world, ball, &law, mass, &mut all_out);
     let touching = all_out.len();
+    let points: usize = all_world
+        .narrow_phase
+        .contact_pairs_with(ball)
+        .map(|p| p.manifolds().iter().map(|m| m.points.len()).sum::<usize>())
+        .sum();
+    let finger_points: usize = world
+        .narrow_phase
+        .contact_pairs_with(finger)
+        .map(|p| p.manifolds().iter().map(|m| m.points.len()).sum::<usize>())
+        .sum();
+    eprintln!("tracked points: {points} for the ball, {finger_points} for the fingertip");
     c.bench_function(
         &format!(
             "contact law: one body against {touching} of {arm_shapes} arm shapes ({all_pairs} pairs)"

@@ -11,7 +11,7 @@
 //! a gap faster than the prediction distance per step (1 mm in 0.1 ms is 10 m/s), so a pair
 //! that touches now had a manifold at the last step's start.
 
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Point3, Vector3};
 use rapier3d_f64::prelude::*;
 
 use super::law::ContactLaw;
@@ -42,11 +42,12 @@ pub struct ContactPoint {
 
 /// The world pose of collider `co`: its body's pose after the last step composed with its
 /// position on the body (the collider's own pose is the same once a step has run, and before
-/// the first one it is not yet set).
-fn collider_pose(world: &PhysicsWorld, co: &Collider) -> Isometry3<f64> {
+/// the first one it is not yet set). In the engine's own types: the contact pass works in them
+/// and converts only what it hands out.
+fn collider_pose(world: &PhysicsWorld, co: &Collider) -> Pose {
     match (co.parent(), co.position_wrt_parent()) {
-        (Some(b), Some(rel)) => convert::to_na_pose(&(*world.bodies[b].position() * *rel)),
-        _ => convert::to_na_pose(co.position()),
+        (Some(b), Some(rel)) => *world.bodies[b].position() * *rel,
+        _ => *co.position(),
     }
 }
 
@@ -83,38 +84,60 @@ fn sides(pair: &ContactPair, env: ColliderHandle) -> (bool, ColliderHandle) {
     }
 }
 
-/// Calls `f(world point midway, normal from env into the other, signed gap)` for every tracked
-/// point of the contact pair `pair` of `env`, at the bodies' current poses.
-fn for_each_point(
-    world: &PhysicsWorld,
+/// The environment's collider and its world pose, found once per pass.
+struct EnvSide<'a> {
+    collider: &'a Collider,
+    pose: Pose,
+}
+
+impl<'a> EnvSide<'a> {
+    fn of(world: &'a PhysicsWorld, env: ColliderHandle) -> Option<Self> {
+        let collider = world.colliders.get(env)?;
+        Some(Self {
+            collider,
+            pose: collider_pose(world, collider),
+        })
+    }
+}
+
+/// Calls `f(world point midway (m), normal from env into the other, signed gap (m))`, in the
+/// engine's types, for every tracked
+/// point of the contact pair `pair` of `env`, at the bodies' current poses, and returns the
+/// other collider; `None` (and no call) for a pair without tracked points.
+fn for_each_point<'a>(
+    world: &'a PhysicsWorld,
     pair: &ContactPair,
     env_first: bool,
-    mut f: impl FnMut(Point3<f64>, Vector3<f64>, f64),
-) {
-    let (Some(co1), Some(co2)) = (
-        world.colliders.get(pair.collider1),
-        world.colliders.get(pair.collider2),
-    ) else {
-        return;
+    env: &EnvSide,
+    mut f: impl FnMut(Vector, Vector, f64),
+) -> Option<&'a Collider> {
+    if pair.manifolds().iter().all(|m| m.points.is_empty()) {
+        return None;
+    }
+    let other = world.colliders.get(if env_first {
+        pair.collider2
+    } else {
+        pair.collider1
+    })?;
+    let other_pose = collider_pose(world, other);
+    let (pose1, pose2) = if env_first {
+        (env.pose, other_pose)
+    } else {
+        (other_pose, env.pose)
     };
-    let (pose1, pose2) = (collider_pose(world, co1), collider_pose(world, co2));
     for m in pair.manifolds() {
-        let sub = |s: Option<&Pose>| s.map_or(Isometry3::identity(), convert::to_na_pose);
-        let w1 = pose1 * sub(m.subshape_pos1());
-        let w2 = pose2 * sub(m.subshape_pos2());
+        let w1 = m.subshape_pos1().map_or(pose1, |s| pose1 * *s);
+        let w2 = m.subshape_pos2().map_or(pose2, |s| pose2 * *s);
         // The manifold's normal points from shape 1 to shape 2.
-        let n = w1.rotation * convert::to_na_vector(m.local_n1);
+        let n = w1.rotation * m.local_n1;
         let normal = if env_first { n } else { -n };
         for pt in &m.points {
-            let p1 = w1 * Point3::from(convert::to_na_vector(pt.local_p1));
-            let p2 = w2 * Point3::from(convert::to_na_vector(pt.local_p2));
-            f(
-                Point3::from((p1.coords + p2.coords) * 0.5),
-                normal,
-                (p2 - p1).dot(&n),
-            );
+            let p1 = w1 * pt.local_p1;
+            let p2 = w2 * pt.local_p2;
+            f((p1 + p2) * 0.5, normal, (p2 - p1).dot(n));
         }
     }
+    Some(other)
 }
 
 /// The velocity of collider `other`'s body relative to collider `env`'s at `point` (m/s,
@@ -126,19 +149,6 @@ fn relative_velocity(
     point: &Point3<f64>,
 ) -> Vector3<f64> {
     point_velocity(world, other, point) - point_velocity(world, env, point)
-}
-
-/// The pair's (environment's, other) colliders.
-fn pair_colliders<'a>(
-    world: &'a PhysicsWorld,
-    pair: &ContactPair,
-    env_first: bool,
-) -> (&'a Collider, &'a Collider) {
-    let (c1, c2) = (
-        &world.colliders[pair.collider1],
-        &world.colliders[pair.collider2],
-    );
-    if env_first { (c1, c2) } else { (c2, c1) }
 }
 
 /// The contact of `law` between the environment's collider `env` and `other` (handle `handle`)
@@ -178,19 +188,21 @@ fn law_contact(
 /// The closest tracked point of `env` to any collider it has a contact pair with.
 pub fn nearest_of(world: &PhysicsWorld, env: ColliderHandle) -> Option<Nearest> {
     let mut best: Option<Nearest> = None;
+    let side = EnvSide::of(world, env)?;
     for pair in world.narrow_phase.contact_pairs_with(env) {
         let (env_first, other) = sides(pair, env);
-        let mut closest: Option<(Point3<f64>, Vector3<f64>, f64)> = None;
-        for_each_point(world, pair, env_first, |p, n, gap| {
+        let mut closest: Option<(Vector, Vector, f64)> = None;
+        let other_co = for_each_point(world, pair, env_first, &side, |p, n, gap| {
             if closest.is_none_or(|c| gap < c.2) {
                 closest = Some((p, n, gap));
             }
         });
-        if let Some((point, normal, gap)) = closest
+        if let (Some((point, normal, gap)), Some(other_co)) = (closest, other_co)
             && best.is_none_or(|b| gap < b.gap_m)
         {
-            let (env_co, other_co) = pair_colliders(world, pair, env_first);
-            let v = relative_velocity(world, env_co, other_co, &point);
+            let point = Point3::from(convert::to_na_vector(point));
+            let normal = convert::to_na_vector(normal);
+            let v = relative_velocity(world, side.collider, other_co, &point);
             best = Some(Nearest {
                 other,
                 point,
@@ -216,15 +228,18 @@ pub fn contacts_of(
     out: &mut Vec<ContactPoint>,
 ) {
     let dt = world.integration_parameters.dt;
+    let Some(side) = EnvSide::of(world, env) else {
+        return;
+    };
     for pair in world.narrow_phase.contact_pairs_with(env) {
         let (env_first, other) = sides(pair, env);
         let mut deepest = 0.0;
-        let mut normal = Vector3::zeros();
-        let (mut weighted, mut weight) = (Vector3::zeros(), 0.0);
-        for_each_point(world, pair, env_first, |p, n, gap| {
+        let mut normal = Vector::ZERO;
+        let (mut weighted, mut weight) = (Vector::ZERO, 0.0);
+        let other_co = for_each_point(world, pair, env_first, &side, |p, n, gap| {
             let depth = -gap;
             if depth > 0.0 {
-                weighted += p.coords * depth;
+                weighted += p * depth;
                 weight += depth;
                 if depth > deepest {
                     deepest = depth;
@@ -232,18 +247,17 @@ pub fn contacts_of(
                 }
             }
         });
-        if weight == 0.0 {
+        let Some(other_co) = other_co.filter(|_| weight > 0.0) else {
             continue;
-        }
-        let point = Point3::from(weighted / weight);
-        let (env_co, other_co) = pair_colliders(world, pair, env_first);
+        };
+        let point = Point3::from(convert::to_na_vector(weighted / weight));
         out.push(law_contact(
             world,
-            env_co,
+            side.collider,
             other_co,
             other,
             point,
-            normal,
+            convert::to_na_vector(normal),
             deepest,
             law,
             light_mass_kg,
@@ -269,7 +283,7 @@ pub fn initial_contacts_of(
     let Some(e) = world.colliders.get(env) else {
         return;
     };
-    let pe = convert::pose(&collider_pose(world, e));
+    let pe = collider_pose(world, e);
     for handle in others {
         let Some(o) = world.colliders.get(handle) else {
             continue;
@@ -277,7 +291,7 @@ pub fn initial_contacts_of(
         if !o.is_enabled() || !o.collision_groups().test(e.collision_groups()) {
             continue;
         }
-        let po = convert::pose(&collider_pose(world, o));
+        let po = collider_pose(world, o);
         let Ok(Some(c)) = rapier3d_f64::parry::query::contact(&pe, e.shape(), &po, o.shape(), 0.0)
         else {
             continue;

@@ -19,8 +19,9 @@ use std::time::{Duration, Instant};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use patwin::record::{
-    CommandSample, CommandValues, ContactSample, JointsSample, PaSample, Poses, Recorder,
-    RecorderConfig, RunInfo, SceneEntity, SceneShape, TaskSample, TaskUnitsSample, Tick, Values,
+    CommandSample, CommandValues, ContactRecord, ContactSample, JointsSample, PaSample, Poses,
+    Recorder, RecorderConfig, RunInfo, SceneEntity, SceneShape, TaskSample, TaskUnitsSample, Tick,
+    Values,
 };
 
 const TS_NS: u64 = 100_000;
@@ -163,6 +164,19 @@ fn tick(i: u64, controlled: usize) -> Tick {
             protective_stop: false,
             wall_at: Some(([s(23, 0), s(23, 1), s(23, 2)], 7)),
             operator_at: None,
+            wall_force_vector: [0.0, s(22, 0).abs(), 0.0],
+            operator_force_vector: [0.0; 3],
+            wall_force_sensed: s(22, 0).abs(),
+            operator_force_sensed: 0.0,
+            // One wall contact on the probe, as in pvaf.
+            contacts: vec![ContactRecord {
+                body: "wall",
+                link: 7,
+                point: [s(23, 0), s(23, 1), s(23, 2)],
+                normal: [0.0, -1.0, 0.0],
+                force: [0.0, s(22, 0).abs(), 0.0],
+                depth: s(22, 0).abs() * 1e-6,
+            }],
         },
         poses: i.is_multiple_of(10).then(|| Poses {
             links: (0..N_LINKS)

@@ -48,7 +48,7 @@ fn twin_step(c: &mut Criterion) {
             b.iter(|| {
                 // Start again every 5 s of simulated time so the arm never drifts far.
                 k += 1;
-                if k % 50_000 == 0 {
+                if k.is_multiple_of(50_000) {
                     twin = Twin::new(&desc, TwinParams::from_description(&desc), &q0).unwrap();
                 }
                 twin.set_currents(black_box(&currents));
@@ -92,7 +92,7 @@ fn rapier_floor(c: &mut Criterion) {
             let mut k = 0u64;
             b.iter(|| {
                 k += 1;
-                if k % 50_000 == 0 {
+                if k.is_multiple_of(50_000) {
                     twin = bare();
                 }
                 twin.set_currents(black_box(&currents));

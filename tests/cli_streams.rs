@@ -246,7 +246,6 @@ fn every_flag_of_every_subcommand_has_help_text() {
         for line in text.lines().filter(|l| l.trim_start().starts_with('-')) {
             // "  -h, --help  Print help": the flag, its value name, then words.
             let rest = line
-                .trim_start()
                 .split_whitespace()
                 .skip_while(|w| w.starts_with('-') || w.starts_with('<'))
                 .count();

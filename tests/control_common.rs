@@ -69,9 +69,8 @@ impl Tf {
         let c: Vec<f64> = (0..order).map(|i| num[i] - d * den[i]).collect();
         let deriv = |x: &[f64], uu: f64| -> Vec<f64> {
             let mut dx = vec![0.0; order];
-            for i in 0..order.saturating_sub(1) {
-                dx[i] = x[i + 1];
-            }
+            let n = order.saturating_sub(1);
+            dx[..n].copy_from_slice(&x[1..n + 1]);
             let mut last = uu;
             for i in 0..order {
                 last -= den[i] * x[i];

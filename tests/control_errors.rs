@@ -17,7 +17,7 @@ fn good() -> JointParams {
 }
 
 fn err(p: &JointParams) -> ControlError {
-    JointControl::new(p).err().expect("must be rejected")
+    JointControl::new(p).expect_err("must be rejected")
 }
 
 #[test]
@@ -27,7 +27,8 @@ fn good_parameters_build() {
 
 #[test]
 fn each_bad_parameter_is_named() {
-    let cases: Vec<(Box<dyn Fn(&mut JointParams)>, &str)> = vec![
+    type Break = Box<dyn Fn(&mut JointParams)>;
+    let cases: Vec<(Break, &str)> = vec![
         (Box::new(|p| p.pasf.rho = 0.0), "pasf.rho"),
         (Box::new(|p| p.pasf.rho = -1.0), "pasf.rho"),
         (Box::new(|p| p.pasf.rho_startup = 0.0), "pasf.rho_startup"),
@@ -115,8 +116,7 @@ fn a_held_joint_runs_without_pasfs_and_a_pa_control_cannot() {
     let e = JointControl::new(&good())
         .unwrap()
         .without_separation()
-        .err()
-        .expect("PVAI needs its PASFs");
+        .expect_err("PVAI needs its PASFs");
     assert_eq!(e.param(), "control");
     assert!(e.to_string().contains("pvai"), "{e}");
     // A conventional control gives the same currents with or without them (its law acts on the

@@ -8,7 +8,7 @@ fn the_legend_keeps_off_the_event_and_off_the_data() {
     // A line along the top, an event at the right end (36-40 s of 0-40 s).
     let line: Vec<(f64, f64)> = (0..400).map(|i| (i as f64 * 0.1, 0.9)).collect();
     let frame = (0.0, 40.0, 0.0, 1.0);
-    let c = legend_corner(&[line.clone()], &[(36.0, 40.0)], frame);
+    let c = legend_corner(std::slice::from_ref(&line), &[(36.0, 40.0)], frame);
     assert!(matches!(c, SeriesLabelPosition::LowerLeft), "{c:?}");
     // Without an event, the empty lower right (ties break to the right).
     let c = legend_corner(&[line], &[], frame);

@@ -70,6 +70,8 @@ fn along_the_arc_the_view_is_the_inverse_of_the_command_mapping() {
 }
 
 #[test]
+// Every row of several tables at once, by index: clearer than zipped iterators.
+#[allow(clippy::needless_range_loop)]
 fn along_x_y_z_the_view_follows_the_true_tool() {
     let (rec, _) = record("position", 3.0);
     assert_eq!(rec.metadata["task_space"]["axes"], "x,y,z");

@@ -313,8 +313,8 @@ fn motor_torque_saturation_and_bad_commands() {
     for sign in [1.0, -1.0] {
         let cmd: Vec<f64> = limits.iter().map(|l| sign * 10.0 * l).collect();
         twin.set_currents(&cmd);
-        for i in 0..6 {
-            assert_eq!(twin.state().current[i], sign * limits[i], "joint {i}");
+        for (i, limit) in limits.iter().enumerate() {
+            assert_eq!(twin.state().current[i], sign * limit, "joint {i}");
             let peak = sign * desc.joints[i].motor.peak_torque();
             assert!((twin.state().torque[i] - peak).abs() <= 1e-12 * peak.abs());
         }

@@ -149,8 +149,8 @@ pub fn loop_gain(c: ControlType, p: &SensitivityParams, omega: f64) -> Complex<f
             Ctrl::InvMv => one / p.mv,
         };
         let mut e = Complex::new(0.0, 0.0);
-        for j in 0..4 {
-            let op = match chan.fb[j] {
+        for (atom, gj) in chan.fb.iter().zip(g.iter()) {
+            let op = match atom {
                 Atom::Zero => continue,
                 Atom::One => one,
                 Atom::MinusOne => -one,
@@ -158,7 +158,7 @@ pub fn loop_gain(c: ControlType, p: &SensitivityParams, omega: f64) -> Complex<f
                 Atom::MinusZv => -zv,
                 Atom::MinusHvInv => -one / hv,
             };
-            e += op * g[j];
+            e += op * gj;
         }
         kc -= ci * e;
     }

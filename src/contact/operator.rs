@@ -409,7 +409,7 @@ impl Operator {
                     .position(|c| c.start_s.is_some_and(|s| !(s >= 0.0)))
                 {
                     return Err(ContactError::invalid(
-                        &format!("operator.grasp.path[{k}].start_s"),
+                        format!("operator.grasp.path[{k}].start_s"),
                         "must be >= 0",
                     ));
                 }

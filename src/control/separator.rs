@@ -5,6 +5,9 @@ use super::pasf::Pasf;
 use super::pasf_high::PasfHigh;
 
 /// First-order PASF (order 1, exactly control.md's recursion) or m-th order PASF.
+// The variants differ in size, but a joint holds its separators once, for the whole run, and
+// steps them every tick: boxing the larger one would only add an indirection to each step.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum Separator {
     /// Order 1, eq. (4)-(6).

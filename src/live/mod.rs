@@ -315,7 +315,7 @@ impl TickSink for LiveSink {
         let k = self.ticks;
         self.ticks += 1;
         self.tf_due = has_poses && time_ns >= self.next_tf_ns;
-        self.rate_due = k % self.tick_every == 0;
+        self.rate_due = k.is_multiple_of(self.tick_every);
         self.rate_due || self.tf_due
     }
 

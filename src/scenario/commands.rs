@@ -66,6 +66,9 @@ struct Channels {
     force_a: Vec<Wave>,
 }
 
+// Built once per run and read every tick: the size difference of the variants costs nothing,
+// a box would cost an indirection per tick.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 enum Mapping {
     /// One set of channels per controlled joint (rad, N m).

@@ -112,12 +112,12 @@ impl Wave {
             }
             _ => {}
         }
-        if let Some(u) = self.until_s {
-            if u <= self.from_s {
-                return Err(WaveError::EmptyWindow {
-                    field: field.to_string(),
-                });
-            }
+        if let Some(u) = self.until_s
+            && u <= self.from_s
+        {
+            return Err(WaveError::EmptyWindow {
+                field: field.to_string(),
+            });
         }
         Ok(())
     }

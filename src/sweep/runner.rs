@@ -115,6 +115,9 @@ pub enum Record {
     Failing,
 }
 
+/// A sweep's progress callback: (cases done, cases to run, the row just written).
+pub type Progress<'a> = dyn Fn(usize, usize, &Row) + Sync + 'a;
+
 /// How to run a sweep.
 pub struct SweepOptions<'a> {
     /// The sweep's directory (a shard writes into `<dir>/shard-I-of-N`).
@@ -126,7 +129,7 @@ pub struct SweepOptions<'a> {
     /// Set from a signal handler: no new case starts, running ones stop (and get no row).
     pub interrupt: Option<Arc<AtomicBool>>,
     /// Called with (cases done, cases to run, the row just written) after every case.
-    pub progress: Option<&'a (dyn Fn(usize, usize, &Row) + Sync)>,
+    pub progress: Option<&'a Progress<'a>>,
     /// Only the first this many cases (of this shard): a benchmark's subset.
     pub limit: Option<usize>,
 }

@@ -3,7 +3,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 // The joint the control tests use (Table III's joint 2, the paper's PASF).
-#[path = "../tests/control_common.rs"]
+#[path = "../tests/control_common/mod.rs"]
 mod common;
 
 use common::joint_params;

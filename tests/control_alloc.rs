@@ -1,7 +1,7 @@
 //! Issue 3, "Speed and memory": a control tick allocates nothing, through the start-up switch
 //! and the ρ change, for every control type; and a PASF's memory is its two ring buffers.
 
-#[path = "control_common.rs"]
+#[path = "control_common/mod.rs"]
 mod common;
 #[path = "common/counting_alloc.rs"]
 mod counting_alloc;

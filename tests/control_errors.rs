@@ -1,6 +1,6 @@
 //! Bad parameters give errors naming the parameter, never a panic.
 
-#[path = "control_common.rs"]
+#[path = "control_common/mod.rs"]
 mod common;
 
 use common::joint_params;

@@ -2,7 +2,7 @@
 //! response to sinusoids measured from the discrete block, within 0.1 dB and 1° below a
 //! tenth of the Nyquist frequency (3142 rad/s at ts = 0.1 ms).
 
-#[path = "control_common.rs"]
+#[path = "control_common/mod.rs"]
 mod common;
 
 use common::{C64, db_deg_error, measure};

@@ -28,7 +28,7 @@
 //! the switch, which the ρ = 0.01 PASF absorbs only slowly; PIAF's test models it (lifted
 //! per-period recursion) and checks the nominal loops after it has died out.
 
-#[path = "control_common.rs"]
+#[path = "control_common/mod.rs"]
 mod common;
 
 use common::{C64, Plant, Tf, padd, pmul};

@@ -1,7 +1,7 @@
 //! The PASF: response at harmonics and notches, the convergence law, deadbeat at ρΠ = 2,
 //! the separation example of Fig. 4, and the interference of eq. (7).
 
-#[path = "control_common.rs"]
+#[path = "control_common/mod.rs"]
 mod common;
 
 use common::{C64, measure};

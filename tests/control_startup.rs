@@ -2,7 +2,7 @@
 //! impedance control in impedance form (`pasf.startup = impedance_form`), whose acceleration
 //! reference is `(Dv (v^cmd - v) + Kv (θ^cmd - θ) - f̂)/Mv` on the whole signals.
 
-#[path = "control_common.rs"]
+#[path = "control_common/mod.rs"]
 mod control_common;
 
 use control_common::joint_params;

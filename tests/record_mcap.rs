@@ -594,15 +594,44 @@ fn an_unwritable_path_is_an_error_naming_it() {
     );
 }
 
-#[test]
-fn a_write_failure_comes_back_as_an_error() {
-    // /dev/full accepts the open and fails every write with ENOSPC, like a full disk.
-    if !Path::new("/dev/full").exists() {
-        return;
+/// A 64 kB tmpfs of the test's own, unmounted when dropped: a real full disk. Mounting needs
+/// root (CI runs as root); as another user the tests fall back to /dev/full.
+struct TinyFs(PathBuf);
+
+impl TinyFs {
+    fn mount(tag: &str) -> Result<TinyFs, String> {
+        let dir = std::env::temp_dir().join(format!("patwin-tinyfs-{tag}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+        let out = std::process::Command::new("mount")
+            .args(["-t", "tmpfs", "-o", "size=64k", "tmpfs"])
+            .arg(&dir)
+            .output()
+            .map_err(|e| format!("mount: {e}"))?;
+        if !out.status.success() {
+            let _ = std::fs::remove_dir(&dir);
+            return Err(String::from_utf8_lossy(&out.stderr).trim().to_string());
+        }
+        Ok(TinyFs(dir))
     }
+}
+
+impl Drop for TinyFs {
+    fn drop(&mut self) {
+        let _ = std::process::Command::new("umount").arg(&self.0).status();
+        let _ = std::fs::remove_dir(&self.0);
+    }
+}
+
+/// Whether this process runs as root (the tmpfs can then be mounted, and must be).
+fn is_root() -> bool {
+    nix::unistd::Uid::effective().is_root()
+}
+
+/// Pushes ticks into a recording at `path` until the disk refuses: the error (from start, a
+/// push or finish), which must name the file and say the disk is full.
+fn fill(path: &Path) -> String {
     let mut cfg = config("unused", 8);
-    cfg.path = PathBuf::from("/dev/full");
-    // The error may come from start (metadata is written at once), a push or finish.
+    cfg.path = path.to_path_buf();
     let err = match Recorder::start(cfg) {
         Err(e) => e,
         Ok(mut rec) => {
@@ -620,15 +649,72 @@ fn a_write_failure_comes_back_as_an_error() {
                     assert!(rec.finish().is_err());
                     e
                 }
-                None => rec
-                    .finish()
-                    .expect_err("writing to /dev/full cannot succeed"),
+                None => rec.finish().expect_err("50 000 ticks cannot fit in 64 kB"),
             }
         }
     };
-    let text = err.to_string();
-    assert!(text.contains("/dev/full"), "{text}");
+    err.to_string()
+}
+
+/// A recording onto a full disk fails with an error naming the file and the cause: on a 64 kB
+/// tmpfs that the test mounts (as root), else on /dev/full (which fails every write with
+/// ENOSPC).
+#[test]
+fn a_write_failure_comes_back_as_an_error() {
+    let (tiny, path) = match TinyFs::mount("record") {
+        Ok(fs) => {
+            let p = fs.0.join("full.mcap");
+            (Some(fs), p)
+        }
+        Err(why) => {
+            assert!(!is_root(), "as root the tmpfs must mount: {why}");
+            assert!(
+                Path::new("/dev/full").exists(),
+                "neither a tmpfs ({why}) nor /dev/full for a full disk"
+            );
+            eprintln!("not root ({why}): /dev/full instead of a tmpfs");
+            (None, PathBuf::from("/dev/full"))
+        }
+    };
+    let text = fill(&path);
+    assert!(text.contains(&path.display().to_string()), "{text}");
     assert!(text.to_lowercase().contains("space"), "{text}");
+    drop(tiny);
+}
+
+/// The command line on the full tmpfs: a run whose recording cannot fit is refused before it
+/// starts, in one line naming the file, the size it needs and the space there is.
+#[test]
+fn a_run_onto_a_full_disk_is_refused_before_it_starts() {
+    let fs = match TinyFs::mount("cli") {
+        Ok(fs) => fs,
+        Err(why) => {
+            assert!(!is_root(), "as root the tmpfs must mount: {why}");
+            eprintln!("not root ({why}): no tmpfs to fill, nothing to test");
+            return;
+        }
+    };
+    let out = fs.0.join("pvaf.mcap");
+    let (code, stderr) = common::patwin(&[
+        "run",
+        common::scenario_path("pvaf").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--duration",
+        "0.5",
+        "--quiet",
+    ]);
+    assert_eq!(code, Some(1), "{stderr}");
+    let line = stderr
+        .lines()
+        .find(|l| l.starts_with("error:"))
+        .unwrap_or_else(|| panic!("no error in {stderr}"));
+    assert!(
+        line.contains("pvaf.mcap: the recording would take about 5.2 MB (5000 ticks")
+            && line.contains("kB free"),
+        "{line}"
+    );
+    assert!(!out.exists(), "a file was left: {}", out.display());
 }
 
 #[test]

@@ -1,5 +1,5 @@
 //! `patwin sweep plot`: heatmaps and line plots of a results directory built by hand (a
-//! manifest and rows through the public types), checked pixel by pixel after decoding the PNG;
+//! manifest and rows through the public types), checked pixel by pixel after decoding the PNG (the `png` crate);
 //! one-line errors for bad metrics and axes; and a real tiny sweep drawn through the command
 //! line.
 
@@ -514,7 +514,7 @@ fn a_real_tiny_sweep_plots_through_the_command_line() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// A PNG reader for the tests (8-bit RGB, as plotters writes): chunks, zlib inflate, unfilter.
+// The figures' pixels, decoded by the `png` crate (plotters writes 8-bit RGB).
 
 struct Png {
     width: u32,
@@ -524,80 +524,26 @@ struct Png {
 
 impl Png {
     fn read(path: &Path) -> Png {
-        let b = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+            .read_info()
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut rgb = vec![0u8; reader.output_buffer_size()];
+        let info = reader
+            .next_frame(&mut rgb)
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         assert_eq!(
-            &b[..8],
-            b"\x89PNG\r\n\x1a\n",
-            "{}: no PNG signature",
+            (info.color_type, info.bit_depth),
+            (png::ColorType::Rgb, png::BitDepth::Eight),
+            "{}: 8-bit RGB",
             path.display()
         );
-        let be = |s: &[u8]| u32::from_be_bytes(s.try_into().unwrap());
-        let mut at = 8;
-        let (mut width, mut height) = (0, 0);
-        let mut idat = Vec::new();
-        while at + 8 <= b.len() {
-            let len = be(&b[at..at + 4]) as usize;
-            let kind = &b[at + 4..at + 8];
-            let data = &b[at + 8..at + 8 + len];
-            match kind {
-                b"IHDR" => {
-                    width = be(&data[0..4]);
-                    height = be(&data[4..8]);
-                    assert_eq!((data[8], data[9]), (8, 2), "8-bit RGB");
-                    assert_eq!(data[12], 0, "not interlaced");
-                }
-                b"IDAT" => idat.extend_from_slice(data),
-                b"IEND" => break,
-                _ => {}
-            }
-            at += 12 + len;
+        rgb.truncate(info.buffer_size());
+        Png {
+            width: info.width,
+            height: info.height,
+            rgb,
         }
-        assert!(width > 0 && height > 0, "{}: no IHDR", path.display());
-        let raw = inflate(&idat[2..]);
-        let stride = width as usize * 3;
-        assert_eq!(raw.len(), height as usize * (stride + 1), "image data size");
-        let mut rgb = vec![0u8; height as usize * stride];
-        for y in 0..height as usize {
-            let filter = raw[y * (stride + 1)];
-            let line = &raw[y * (stride + 1) + 1..(y + 1) * (stride + 1)];
-            for i in 0..stride {
-                let a = if i >= 3 {
-                    rgb[y * stride + i - 3] as i32
-                } else {
-                    0
-                };
-                let up = if y > 0 {
-                    rgb[(y - 1) * stride + i] as i32
-                } else {
-                    0
-                };
-                let c = if y > 0 && i >= 3 {
-                    rgb[(y - 1) * stride + i - 3] as i32
-                } else {
-                    0
-                };
-                let pred = match filter {
-                    0 => 0,
-                    1 => a,
-                    2 => up,
-                    3 => (a + up) / 2,
-                    4 => {
-                        let p = a + up - c;
-                        let (pa, pb, pc) = ((p - a).abs(), (p - up).abs(), (p - c).abs());
-                        if pa <= pb && pa <= pc {
-                            a
-                        } else if pb <= pc {
-                            up
-                        } else {
-                            c
-                        }
-                    }
-                    f => panic!("filter type {f}"),
-                };
-                rgb[y * stride + i] = (line[i] as i32 + pred) as u8;
-            }
-        }
-        Png { width, height, rgb }
     }
 
     fn at(&self, (x, y): (i32, i32)) -> [u8; 3] {
@@ -613,173 +559,5 @@ impl Png {
 
     fn pixels(&self) -> impl Iterator<Item = [u8; 3]> + '_ {
         self.rgb.chunks_exact(3).map(|p| [p[0], p[1], p[2]])
-    }
-}
-
-struct Bits<'a> {
-    data: &'a [u8],
-    pos: usize,
-    buf: u64,
-    n: u32,
-}
-
-impl Bits<'_> {
-    fn get(&mut self, k: u32) -> u32 {
-        while self.n < k {
-            self.buf |= (self.data[self.pos] as u64) << self.n;
-            self.pos += 1;
-            self.n += 8;
-        }
-        let v = (self.buf & ((1u64 << k) - 1)) as u32;
-        self.buf >>= k;
-        self.n -= k;
-        v
-    }
-}
-
-/// A canonical Huffman code: the number of codes of each length and the symbols in order.
-struct Huffman {
-    counts: [u16; 16],
-    symbols: Vec<u16>,
-}
-
-impl Huffman {
-    fn new(lengths: &[u8]) -> Huffman {
-        let mut counts = [0u16; 16];
-        for &l in lengths {
-            counts[l as usize] += 1;
-        }
-        counts[0] = 0;
-        let mut offs = [0u16; 16];
-        for l in 1..16 {
-            offs[l] = offs[l - 1] + counts[l - 1];
-        }
-        let mut symbols = vec![0u16; lengths.len()];
-        for (s, &l) in lengths.iter().enumerate() {
-            if l != 0 {
-                symbols[offs[l as usize] as usize] = s as u16;
-                offs[l as usize] += 1;
-            }
-        }
-        Huffman { counts, symbols }
-    }
-
-    fn decode(&self, b: &mut Bits) -> u16 {
-        let (mut code, mut first, mut index) = (0i32, 0i32, 0i32);
-        for len in 1..16 {
-            code |= b.get(1) as i32;
-            let count = self.counts[len] as i32;
-            if code - count < first {
-                return self.symbols[(index + code - first) as usize];
-            }
-            index += count;
-            first = (first + count) << 1;
-            code <<= 1;
-        }
-        panic!("bad Huffman code");
-    }
-}
-
-/// Raw DEFLATE (RFC 1951).
-fn inflate(data: &[u8]) -> Vec<u8> {
-    const LBASE: [u16; 29] = [
-        3, 4, 5, 6, 7, 8, 9, 10, 11, 13, 15, 17, 19, 23, 27, 31, 35, 43, 51, 59, 67, 83, 99, 115,
-        131, 163, 195, 227, 258,
-    ];
-    const LEXT: [u8; 29] = [
-        0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0,
-    ];
-    const DBASE: [u16; 30] = [
-        1, 2, 3, 4, 5, 7, 9, 13, 17, 25, 33, 49, 65, 97, 129, 193, 257, 385, 513, 769, 1025, 1537,
-        2049, 3073, 4097, 6145, 8193, 12289, 16385, 24577,
-    ];
-    const DEXT: [u8; 30] = [
-        0, 0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 6, 6, 7, 7, 8, 8, 9, 9, 10, 10, 11, 11, 12, 12,
-        13, 13,
-    ];
-    let mut b = Bits {
-        data,
-        pos: 0,
-        buf: 0,
-        n: 0,
-    };
-    let mut out: Vec<u8> = Vec::new();
-    loop {
-        let last = b.get(1) == 1;
-        match b.get(2) {
-            0 => {
-                let drop = b.n % 8;
-                b.get(drop);
-                let len = b.get(16) as usize;
-                let _nlen = b.get(16);
-                for _ in 0..len {
-                    out.push(b.get(8) as u8);
-                }
-            }
-            kind @ (1 | 2) => {
-                let (lit, dist) = if kind == 1 {
-                    let mut l = [8u8; 288];
-                    l[144..256].fill(9);
-                    l[256..280].fill(7);
-                    (Huffman::new(&l), Huffman::new(&[5u8; 30]))
-                } else {
-                    let hlit = b.get(5) as usize + 257;
-                    let hdist = b.get(5) as usize + 1;
-                    let hclen = b.get(4) as usize + 4;
-                    const ORDER: [usize; 19] = [
-                        16, 17, 18, 0, 8, 7, 9, 6, 10, 5, 11, 4, 12, 3, 13, 2, 14, 1, 15,
-                    ];
-                    let mut cl = [0u8; 19];
-                    for &o in &ORDER[..hclen] {
-                        cl[o] = b.get(3) as u8;
-                    }
-                    let clh = Huffman::new(&cl);
-                    let mut lengths: Vec<u8> = Vec::new();
-                    while lengths.len() < hlit + hdist {
-                        match clh.decode(&mut b) {
-                            s @ 0..=15 => lengths.push(s as u8),
-                            16 => {
-                                let prev = *lengths.last().unwrap();
-                                let n = 3 + b.get(2);
-                                lengths.extend(std::iter::repeat_n(prev, n as usize));
-                            }
-                            17 => {
-                                let n = 3 + b.get(3);
-                                lengths.extend(std::iter::repeat_n(0, n as usize));
-                            }
-                            _ => {
-                                let n = 11 + b.get(7);
-                                lengths.extend(std::iter::repeat_n(0, n as usize));
-                            }
-                        }
-                    }
-                    (
-                        Huffman::new(&lengths[..hlit]),
-                        Huffman::new(&lengths[hlit..]),
-                    )
-                };
-                loop {
-                    let s = lit.decode(&mut b) as usize;
-                    if s < 256 {
-                        out.push(s as u8);
-                    } else if s == 256 {
-                        break;
-                    } else {
-                        let i = s - 257;
-                        let len = LBASE[i] as usize + b.get(LEXT[i] as u32) as usize;
-                        let d = dist.decode(&mut b) as usize;
-                        let back = DBASE[d] as usize + b.get(DEXT[d] as u32) as usize;
-                        let start = out.len() - back;
-                        for k in 0..len {
-                            out.push(out[start + k]);
-                        }
-                    }
-                }
-            }
-            _ => panic!("bad DEFLATE block type"),
-        }
-        if last {
-            return out;
-        }
     }
 }

@@ -179,24 +179,34 @@ fn check_space(out: &std::path::Path, ticks: f64) -> anyhow::Result<()> {
     let need = ticks * RECORDING_BYTES_PER_TICK;
     if need > free {
         anyhow::bail!(
-            "{}: the recording would take about {:.1} GB ({ticks:.0} ticks at about {:.0} bytes \
-             each) and {} has {:.1} GB free: --no-record, or a shorter --duration",
+            "{}: the recording would take about {} ({ticks:.0} ticks at about {:.0} bytes each) \
+             and {} has {} free: --no-record, or a shorter --duration",
             out.display(),
-            need / 1e9,
+            bytes(need),
             RECORDING_BYTES_PER_TICK,
             dir.display(),
-            free / 1e9
+            bytes(free)
         );
     }
     if need > 0.5 * free {
         eprintln!(
-            "warning: {}: the recording will take about {:.1} GB of the {:.1} GB free",
+            "warning: {}: the recording will take about {} of the {} free",
             out.display(),
-            need / 1e9,
-            free / 1e9
+            bytes(need),
+            bytes(free)
         );
     }
     Ok(())
+}
+
+/// A size in bytes as a person reads it: 2.4 GB, 515 kB, 812 B (decimal units).
+pub fn bytes(b: f64) -> String {
+    match b {
+        b if b >= 1e9 => format!("{:.1} GB", b / 1e9),
+        b if b >= 1e6 => format!("{:.1} MB", b / 1e6),
+        b if b >= 1e3 => format!("{:.0} kB", b / 1e3),
+        b => format!("{b:.0} B"),
+    }
 }
 
 /// A positive, finite number of seconds given with `flag`.

@@ -1,7 +1,7 @@
-//! Shared helpers of the control tests (included by the other `control_*` tests with
-//! `#[path]`): sinusoidal measurement of a discrete block, a small continuous-time LTI
-//! simulator for the paper's transfer functions, and a 1-DOF linear plant.
-//! Built on its own it only tests itself.
+//! Shared helpers of the control tests (included by the `control_*` tests with `#[path]`; a
+//! directory, so that cargo does not build it as a test of its own): sinusoidal measurement of
+//! a discrete block, a small continuous-time LTI simulator for the paper's transfer functions,
+//! and a 1-DOF linear plant. `tests/control_helpers.rs` tests the helpers themselves, once.
 #![allow(dead_code)]
 
 use nalgebra::Complex;
@@ -184,34 +184,6 @@ impl Plant {
         self.theta = th + h / 6.0 * (om + 2.0 * om2 + 2.0 * om3 + om4);
         self.omega = om + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
     }
-}
-
-#[test]
-fn lti_simulator_matches_first_order_step() {
-    // 5/(s+5) step: 1 - exp(-5 t).
-    let y = Tf::new(&[5.0], &[5.0, 1.0]).simulate(|_| 1.0, 0.0, 1e-3, 1000);
-    for (k, v) in y.iter().enumerate().step_by(100) {
-        let t = k as f64 * 1e-3;
-        assert!((v - (1.0 - (-5.0 * t).exp())).abs() < 1e-9);
-    }
-}
-
-#[test]
-fn measure_recovers_known_gain() {
-    // y[n] = 0.5 x[n-1]: gain 0.5 e^{-jω ts}.
-    let mut prev = 0.0;
-    let g = measure(
-        |x| {
-            let y = 0.5 * prev;
-            prev = x;
-            y
-        },
-        100.0,
-        1e-4,
-        0.01,
-    );
-    let want = C64::from_polar(0.5, -100.0 * 1e-4);
-    assert!((g - want).norm() < 1e-9);
 }
 
 /// A joint like Table III's joint 2 (Jn 0.86 kg m², Ktn 0.59 N m/A, Gr 120) with small nominal

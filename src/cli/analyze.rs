@@ -1,5 +1,5 @@
 //! `patwin analyze pasf`, `patwin analyze sensitivity` and `patwin analyze stability`
-//! (interfaces.md).
+//! (docs/interfaces.md).
 //!
 //! Results go to stdout (tables, or one JSON document with `--json`); errors to stderr. Gains
 //! at the -300 dB floor (an exact zero) are written as "zero" in the tables, -300 in JSON.

@@ -2,7 +2,7 @@
 //! armature, link masses) and, at a posture, the tool pose, the gravity torques that hold the
 //! posture and the joint-space mass-matrix diagonal.
 //!
-//! Contract (`../shared/design/interfaces.md`): `--json` writes one JSON document on stdout;
+//! Contract (`docs/interfaces.md`): `--json` writes one JSON document on stdout;
 //! human text goes to a terminal or, when stdout is not a terminal, to stderr. SI units, URDF
 //! joint order.
 

@@ -1,4 +1,4 @@
-//! MCAP recording of a run, per the contract in interfaces.md ("Recording (MCAP)").
+//! MCAP recording of a run, per the contract in docs/interfaces.md ("Recording (MCAP)").
 //!
 //! The simulation loop hands every tick to a [`Recorder`] as plain data ([`Tick`]); a recorder
 //! thread behind a bounded channel encodes it (protobuf) and compresses it (zstd chunks) on the

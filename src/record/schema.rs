@@ -2,7 +2,7 @@
 //! `foxglove::Encode`), the `/robot_description` string and the conversions to the Foxglove
 //! schemas used for `/tf` and `/scene`.
 //!
-//! Field names are the contract (interfaces.md, "Recording (MCAP)"). Field numbers follow the
+//! Field names are the contract (docs/interfaces.md, "Recording (MCAP)"). Field numbers follow the
 //! declaration order (that is how the derive assigns them); the schema stored in every file says
 //! which number is which, and [`super::read`] decodes by name through that schema, so a reader
 //! never depends on the order below.

@@ -241,7 +241,7 @@ pub struct Objective {
     /// Time graded (s): the window without the settling after event edges and without what
     /// came after a protective stop. Below [`MIN_WINDOW_S`] there is no verdict.
     pub graded_s: f64,
-    /// The truth's RMS and largest error (`units`): interfaces.md's keys, kept at the top.
+    /// The truth's RMS and largest error (`units`): docs/interfaces.md's keys, kept at the top.
     pub rms_error: f64,
     pub max_error: f64,
     /// The truth's relative RMS error, the verdict's measure.

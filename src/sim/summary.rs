@@ -1,4 +1,4 @@
-//! The summary of a run (`run --summary`, `run --json`): the contract of interfaces.md plus a
+//! The summary of a run (`run --summary`, `run --json`): the contract of docs/interfaces.md plus a
 //! few more keys.
 
 use serde::Serialize;

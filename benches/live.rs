@@ -32,7 +32,8 @@ fn measure(opts: RunOptions) -> (f64, f64, Option<u64>) {
     (
         s.steps as f64 / t0.elapsed().as_secs_f64(),
         s.tick_us.map_or(0.0, |c| c.total),
-        s.live.map(|l| l.dropped),
+        s.sink_report::<patwin::live::LiveSummary>()
+            .map(|l| l.dropped),
     )
 }
 

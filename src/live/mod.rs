@@ -24,7 +24,7 @@ use foxglove::{Context, RawChannel, Schema, WebSocketServer, WebSocketServerHand
 
 use crate::record::encode::{self, ROBOT_DESCRIPTION, SCENE, TF, TickEncoder};
 use crate::record::tick::Tick;
-use crate::sim::{RunInfo, SinkReport, TickSink};
+use crate::sim::{RunInfo, SinkError, SinkExtra, SinkReport, TickSink};
 
 /// Ticks per batch to the live thread: 16 ms at the default 1 kHz, finer than a screen frame.
 const BATCH: usize = 16;
@@ -77,6 +77,30 @@ pub struct LiveSummary {
     pub sent: u64,
     /// Ticks the sink dropped because the live thread was behind.
     pub dropped: u64,
+}
+
+impl SinkExtra for LiveSummary {
+    fn key(&self) -> &'static str {
+        "live"
+    }
+
+    fn to_json(&self) -> serde_json::Value {
+        serde_json::to_value(self).unwrap_or_default()
+    }
+
+    fn summary_line(&self) -> Option<String> {
+        Some(format!(
+            "{}: {} ticks sent, {} dropped{}",
+            self.url,
+            self.sent,
+            self.dropped,
+            if self.dropped > 0 {
+                " (the live view fell behind; the recording has every tick)"
+            } else {
+                ""
+            }
+        ))
+    }
 }
 
 /// The messages a late subscriber gets at once: the latest of each latched channel.
@@ -267,7 +291,7 @@ impl LiveSink {
 }
 
 impl TickSink for LiveSink {
-    fn open(&mut self, run: &RunInfo) -> Result<(), String> {
+    fn open(&mut self, run: &RunInfo) -> Result<(), SinkError> {
         let mut channels = Vec::new();
         for (slot, topic, def) in encode::channels() {
             let ch = self
@@ -276,7 +300,9 @@ impl TickSink for LiveSink {
                 .message_encoding(def.message_encoding)
                 .schema(Schema::new(def.name, def.encoding, def.data))
                 .build_raw()
-                .map_err(|e| format!("live: cannot add channel {topic}: {e}"))?;
+                .map_err(|e| {
+                    SinkError::other("live", format!("cannot add channel {topic}: {e}"))
+                })?;
             channels.push((slot, ch));
         }
         let mut encoder = TickEncoder::new(run);
@@ -306,7 +332,7 @@ impl TickSink for LiveSink {
             std::thread::Builder::new()
                 .name("patwin-live".into())
                 .spawn(move || live_thread(rx, encoder, channels, latched))
-                .map_err(|e| format!("live: cannot start its thread: {e}"))?,
+                .map_err(|e| SinkError::other("live", e))?,
         );
         Ok(())
     }
@@ -319,7 +345,7 @@ impl TickSink for LiveSink {
         self.rate_due || self.tf_due
     }
 
-    fn push(&mut self, mut tick: Tick) -> Result<(), String> {
+    fn push(&mut self, mut tick: Tick) -> Result<(), SinkError> {
         self.pace(tick.time_ns);
         if self.tf_due {
             // On the schedule, not from this tick: poses come on the recording's /tf grid, and
@@ -338,17 +364,17 @@ impl TickSink for LiveSink {
         Ok(())
     }
 
-    fn close(&mut self) -> Result<SinkReport, String> {
+    fn close(&mut self) -> Result<SinkReport, SinkError> {
         self.flush();
         self.tx = None;
         if let Some(t) = self.thread.take() {
             let _ = t.join();
         }
-        Ok(SinkReport::Live(LiveSummary {
+        Ok(SinkReport::Extra(Arc::new(LiveSummary {
             url: self.url.clone(),
             sent: self.sent,
             dropped: self.dropped,
-        }))
+        })))
     }
 }
 

@@ -17,7 +17,7 @@ pub(super) fn emit(
     st: &Stages,
     sinks: &mut [Box<dyn TickSink + '_>],
     with_poses: bool,
-) -> Result<(), String> {
+) -> Result<(), crate::sim::SinkError> {
     let time_ns = tick_time_ns(setup);
     let wanting: smallvec::SmallVec<[usize; 4]> = (0..sinks.len())
         .filter(|&i| sinks[i].wants(time_ns, with_poses))

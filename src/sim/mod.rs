@@ -27,7 +27,7 @@ pub use objectives::{
     BlindSpot, Evaluator, EvaluatorSpec, Grade, Kind, Objective, Part, Signals, ThresholdOverride,
     Verdict,
 };
-pub use sink::{FileSink, ObserverSink, SinkReport, TickSink};
+pub use sink::{FileSink, ObserverSink, SinkError, SinkExtra, SinkReport, TickSink};
 pub use summary::{
     Ending, Failure, FailureKind, JointSaturation, SafetySummary, Summary, TickCost,
 };
@@ -83,7 +83,7 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
     let info = run_info(&setup, &st);
     for sink in &mut opts.sinks {
         if let Err(e) = sink.open(&info) {
-            ending = Ending::Failed(e);
+            ending = Ending::Failed(e.to_string());
             break;
         }
     }
@@ -114,7 +114,7 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
             if !opts.sinks.is_empty() {
                 let with_poses = k % tf_every == 0 || matches!(ending, Ending::Diverged(_));
                 if let Err(e) = emit::emit(&setup, &st, &mut opts.sinks, with_poses) {
-                    ending = Ending::Failed(e);
+                    ending = Ending::Failed(e.to_string());
                 }
             }
             if opts.measure {
@@ -144,15 +144,15 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
         }
     }
     let mut recording = None;
-    let mut live = None;
+    let mut extras = Vec::new();
     for sink in &mut opts.sinks {
         match sink.close() {
             Ok(SinkReport::Recording(r)) => recording = recording.or(Some(r)),
-            Ok(SinkReport::Live(l)) => live = live.or(Some(l)),
+            Ok(SinkReport::Extra(x)) => extras.push(x),
             Ok(SinkReport::Nothing) => {}
             Err(e) => {
                 if !matches!(ending, Ending::Failed(_)) {
-                    ending = Ending::Failed(e);
+                    ending = Ending::Failed(e.to_string());
                 }
             }
         }
@@ -167,7 +167,7 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
         recording,
         opts.measure.then(|| median_costs(&mut costs)),
     );
-    summary.live = live;
+    summary.sinks = extras;
     summary
 }
 
@@ -311,7 +311,7 @@ fn finish(
         warnings,
         recording,
         tick_us,
-        live: None,
+        sinks: Vec::new(),
     }
 }
 

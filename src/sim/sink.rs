@@ -2,13 +2,29 @@
 //! sink is attached, so a run without one (a sweep case) pays nothing for recording.
 //!
 //! Sinks: [`FileSink`] (the MCAP recording, every tick, never a drop) and [`ObserverSink`] (a
-//! closure, for tests). A run may have several; each gets every tick.
+//! closure, for tests); others (the live view, a user's own) live outside `sim` and report
+//! through [`SinkExtra`]. A run may have several; each gets every tick.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use crate::record::tick::Tick;
-use crate::record::{Recorder, RecorderConfig, RunInfo};
+use crate::record::{RecordError, Recorder, RecorderConfig, RunInfo};
 use crate::sim::summary::RecordingSummary;
+
+/// The report of a sink that the simulation does not know (the live view's, a user's own): it
+/// goes into the summary under [`SinkExtra::key`], and a caller that knows its type gets it back
+/// with [`crate::sim::Summary::sink_report`].
+pub trait SinkExtra: std::any::Any + std::fmt::Debug + Send + Sync {
+    /// The summary's key for it (`live` for the live view).
+    fn key(&self) -> &'static str;
+    /// Its value in the summary's JSON.
+    fn to_json(&self) -> serde_json::Value;
+    /// Its line in the summary's text, if any.
+    fn summary_line(&self) -> Option<String> {
+        None
+    }
+}
 
 /// What a sink reports when the run ends (for the summary).
 #[derive(Debug, Clone, Default)]
@@ -18,24 +34,55 @@ pub enum SinkReport {
     Nothing,
     /// A finished recording.
     Recording(RecordingSummary),
-    /// What the live view sent and dropped.
-    Live(crate::live::LiveSummary),
+    /// Any other sink's report.
+    Extra(Arc<dyn SinkExtra>),
 }
 
-/// A consumer of the ticks of a run. A sink's error ends the run as failed (its message names
-/// the file or the peer).
+/// Why a sink failed: it ends the run as failed, with this as the reason (naming the file or
+/// the peer).
+#[derive(Debug, thiserror::Error)]
+pub enum SinkError {
+    /// The recording failed (its file, and why).
+    #[error(transparent)]
+    Record(#[from] RecordError),
+    /// A tick came before the sink was opened.
+    #[error("{0}: the sink is not open")]
+    NotOpen(String),
+    /// Another sink's failure: which sink, and its own error.
+    #[error("{sink}: {source}")]
+    Other {
+        sink: &'static str,
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+}
+
+impl SinkError {
+    /// Another sink's failure, `source`, in the sink named `sink`.
+    pub fn other(
+        sink: &'static str,
+        source: impl Into<Box<dyn std::error::Error + Send + Sync>>,
+    ) -> Self {
+        Self::Other {
+            sink,
+            source: source.into(),
+        }
+    }
+}
+
+/// A consumer of the ticks of a run. A sink's error ends the run as failed.
 pub trait TickSink {
     /// Called once before the first tick.
-    fn open(&mut self, run: &RunInfo) -> Result<(), String>;
+    fn open(&mut self, run: &RunInfo) -> Result<(), SinkError>;
     /// Called once per tick before [`TickSink::push`], with the tick's time and whether it
     /// carries poses: false skips the push (and the copy of the tick it would need).
     fn wants(&mut self, _time_ns: u64, _has_poses: bool) -> bool {
         true
     }
     /// Called with every tick the sink wants, in order.
-    fn push(&mut self, tick: Tick) -> Result<(), String>;
+    fn push(&mut self, tick: Tick) -> Result<(), SinkError>;
     /// Called once when the run ends, also after an error or an interrupt.
-    fn close(&mut self) -> Result<SinkReport, String>;
+    fn close(&mut self) -> Result<SinkReport, SinkError>;
 }
 
 /// The MCAP recording of every tick ([`Recorder`]: a writer thread behind a bounded channel;
@@ -63,31 +110,28 @@ impl FileSink {
 }
 
 impl TickSink for FileSink {
-    fn open(&mut self, run: &RunInfo) -> Result<(), String> {
+    fn open(&mut self, run: &RunInfo) -> Result<(), SinkError> {
         let cfg = RecorderConfig {
             path: self.path.clone(),
             run: run.clone(),
             channel_capacity: self.channel_capacity,
         };
-        self.recorder = Some(Recorder::start(cfg).map_err(|e| e.to_string())?);
+        self.recorder = Some(Recorder::start(cfg)?);
         Ok(())
     }
 
-    fn push(&mut self, tick: Tick) -> Result<(), String> {
+    fn push(&mut self, tick: Tick) -> Result<(), SinkError> {
         match &mut self.recorder {
-            Some(r) => r.push(tick).map_err(|e| e.to_string()),
-            None => Err(format!(
-                "{}: the recording is not open",
-                self.path.display()
-            )),
+            Some(r) => Ok(r.push(tick)?),
+            None => Err(SinkError::NotOpen(self.path.display().to_string())),
         }
     }
 
-    fn close(&mut self) -> Result<SinkReport, String> {
+    fn close(&mut self) -> Result<SinkReport, SinkError> {
         let Some(r) = self.recorder.take() else {
             return Ok(SinkReport::Nothing);
         };
-        let st = r.finish().map_err(|e| e.to_string())?;
+        let st = r.finish()?;
         Ok(SinkReport::Recording(RecordingSummary {
             path: st.path.display().to_string(),
             messages: st.messages,
@@ -101,16 +145,16 @@ impl TickSink for FileSink {
 pub struct ObserverSink<F: FnMut(&Tick)>(pub F);
 
 impl<F: FnMut(&Tick)> TickSink for ObserverSink<F> {
-    fn open(&mut self, _run: &RunInfo) -> Result<(), String> {
+    fn open(&mut self, _run: &RunInfo) -> Result<(), SinkError> {
         Ok(())
     }
 
-    fn push(&mut self, tick: Tick) -> Result<(), String> {
+    fn push(&mut self, tick: Tick) -> Result<(), SinkError> {
         (self.0)(&tick);
         Ok(())
     }
 
-    fn close(&mut self) -> Result<SinkReport, String> {
+    fn close(&mut self) -> Result<SinkReport, SinkError> {
         Ok(SinkReport::Nothing)
     }
 }

@@ -135,9 +135,10 @@ pub struct Summary {
     /// What a user must know: saturated joints, missing objectives.
     pub warnings: Vec<String>,
     pub recording: Option<RecordingSummary>,
-    /// What the live view sent and dropped (`run --live`).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub live: Option<crate::live::LiveSummary>,
+    /// The reports of the sinks that `sim` does not know ([`crate::sim::SinkExtra`]: the
+    /// live view's under `live`), each at the top level under its key.
+    #[serde(flatten, serialize_with = "sink_map")]
+    pub sinks: Vec<std::sync::Arc<dyn crate::sim::SinkExtra>>,
     /// Per-tick costs, when measured (bench).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tick_us: Option<TickCost>,
@@ -275,21 +276,10 @@ impl Summary {
                 ),
             );
         }
-        if let Some(l) = &self.live {
-            line(
-                "live",
-                &format!(
-                    "{}: {} ticks sent, {} dropped{}",
-                    l.url,
-                    l.sent,
-                    l.dropped,
-                    if l.dropped > 0 {
-                        " (the live view fell behind; the recording has every tick)"
-                    } else {
-                        ""
-                    }
-                ),
-            );
+        for x in &self.sinks {
+            if let Some(text) = x.summary_line() {
+                line(x.key(), &text);
+            }
         }
         for w in &self.warnings {
             line("warning", w);
@@ -388,5 +378,29 @@ impl Summary {
             }
         }
         s
+    }
+}
+
+/// The sinks' reports as one map, key by key (flattened into the summary).
+fn sink_map<S: serde::Serializer>(
+    sinks: &[std::sync::Arc<dyn crate::sim::SinkExtra>],
+    ser: S,
+) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeMap;
+    let mut map = ser.serialize_map(Some(sinks.len()))?;
+    for x in sinks {
+        map.serialize_entry(x.key(), &x.to_json())?;
+    }
+    map.end()
+}
+
+impl Summary {
+    /// The report of the sink whose report has type `T` (the live view's
+    /// `LiveSummary`, a user's own), if one ran.
+    pub fn sink_report<T: crate::sim::SinkExtra>(&self) -> Option<&T> {
+        self.sinks.iter().find_map(|x| {
+            let any: &dyn std::any::Any = x.as_ref();
+            any.downcast_ref::<T>()
+        })
     }
 }

@@ -6,6 +6,7 @@
 //! - [`pasf`], [`pasf_high`]: the first-order PASF (eq. 4-6) and the m-th order PASF.
 //! - [`dob`], [`rtob`]: DOB-based acceleration control and the reaction torque observer.
 //! - [`law`]: Table II as data, one evaluator for all nine controls.
+//! - [`objectives`]: Table I, the objectives of each control type and their names.
 //! - [`joint`]: the per-joint pipeline [`JointControl`] a simulator calls every tick.
 //!
 //! Sign convention (eq. 38): f̂ is the reaction torque, positive when it opposes positive
@@ -16,6 +17,7 @@ pub mod error;
 pub mod filter;
 pub mod joint;
 pub mod law;
+pub mod objectives;
 pub mod params;
 pub mod pasf;
 pub mod pasf_high;

@@ -400,7 +400,8 @@ impl Setup {
                 format!("{} must be in (0, 1]", v.threshold),
             ));
         }
-        let objective_names = crate::sim::objectives::objective_names(c.control_type, &c.joints);
+        let objective_names =
+            crate::control::objectives::objective_names(c.control_type, &c.joints);
         for (k, b) in v.objectives.iter().enumerate() {
             if !(b.threshold > 0.0 && b.threshold <= 1.0) {
                 errs.push(err(

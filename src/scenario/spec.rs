@@ -88,8 +88,12 @@ impl Default for VerdictSpec {
     }
 }
 
+/// Relative RMS error an objective must stay within to pass unless `verdict.threshold` says
+/// otherwise: 5 %, graded from the twin's truth.
+pub const DEFAULT_THRESHOLD: f64 = 0.05;
+
 fn default_threshold() -> f64 {
-    crate::sim::objectives::DEFAULT_THRESHOLD
+    DEFAULT_THRESHOLD
 }
 
 /// A body the arm touches.

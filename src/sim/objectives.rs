@@ -41,8 +41,8 @@ use serde::Serialize;
 use crate::control::{Commands, ControlError, ControlType, ImpedanceFilter, JointTick};
 
 /// Relative RMS error an objective must stay within to pass, unless the scenario's
-/// `verdict.threshold` says otherwise.
-pub const DEFAULT_THRESHOLD: f64 = 0.05;
+/// `verdict.threshold` says otherwise (the scenario's default, defined with it).
+pub use crate::scenario::spec::DEFAULT_THRESHOLD;
 
 /// A window with less graded time than this (s), e.g. an event cut short by a protective stop,
 /// is reported without a verdict: too short to say anything about a 2 s period.
@@ -52,80 +52,7 @@ pub const MIN_WINDOW_S: f64 = 0.5;
 /// controller's own settling after a step of the command or of the environment.
 pub const SETTLE_S: f64 = 0.5;
 
-/// Which quantity an objective is about (Table I).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Kind {
-    /// Graded in position (the command's integral), as the paper does.
-    Velocity,
-    Force,
-    Impedance,
-}
-
-impl Kind {
-    fn name(self) -> &'static str {
-        match self {
-            Kind::Velocity => "position",
-            Kind::Force => "force",
-            Kind::Impedance => "impedance",
-        }
-    }
-}
-
-/// Periodic, aperiodic, or the whole signal (conventional controls).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Part {
-    Periodic,
-    Aperiodic,
-    Whole,
-}
-
-impl Part {
-    fn name(self) -> &'static str {
-        match self {
-            Part::Periodic => "periodic",
-            Part::Aperiodic => "aperiodic",
-            Part::Whole => "whole",
-        }
-    }
-}
-
-/// Table I: the objectives (periodic, aperiodic) of a control type; for a conventional
-/// control both are its one objective.
-pub fn kinds(c: ControlType) -> (Kind, Kind) {
-    use Kind::{Force as F, Impedance as I, Velocity as V};
-    match c {
-        ControlType::Position => (V, V),
-        ControlType::Force => (F, F),
-        ControlType::Impedance => (I, I),
-        ControlType::Pvaf => (V, F),
-        ControlType::Pfav => (F, V),
-        ControlType::Pvai => (V, I),
-        ControlType::Piav => (I, V),
-        ControlType::Pfai => (F, I),
-        ControlType::Piaf => (I, F),
-    }
-}
-
-/// The names of the objectives `control` grades on `joints` (without window suffixes), as
-/// [`Objective::name`] begins.
-pub fn objective_names(control: ControlType, joints: &[String]) -> Vec<String> {
-    let (kp, ka) = kinds(control);
-    let parts: &[(Part, Kind)] = if control.is_pa() {
-        &[(Part::Periodic, kp), (Part::Aperiodic, ka)]
-    } else {
-        &[(Part::Whole, kp)]
-    };
-    joints
-        .iter()
-        .flat_map(|j| {
-            parts
-                .iter()
-                .map(move |(p, k)| format!("{j} {} {}", p.name(), k.name()))
-        })
-        .collect()
-}
+pub use crate::control::objectives::{Kind, Part, kinds, objective_names};
 
 /// One joint's signals in one tick, whole and separated: the controller's estimates or the
 /// twin's truth. Angles in rad, velocities in rad/s, reaction torques in N m (positive when

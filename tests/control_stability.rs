@@ -139,3 +139,51 @@ fn the_twin_is_stable_below_the_predicted_limit_and_not_above_it() {
          (0.3 x: {reference:e})"
     );
 }
+
+/// `analyze stability --scenario` analyses the loop the run builds: the controller's nominal
+/// inertia and torque constant with the profile's errors (realistic: Jn 10 % and Ktn 2 % over
+/// the scenario's gains), not the raw gains.
+#[test]
+fn the_scenario_s_loop_carries_the_profile_s_model_errors() {
+    let path = common::scenario_path("pvaf");
+    for profile in ["ideal", "realistic"] {
+        let (code, stdout, stderr) = common::patwin_out(&[
+            "analyze",
+            "stability",
+            "--scenario",
+            path.to_str().unwrap(),
+            "--realism",
+            profile,
+            "--json",
+        ]);
+        assert_eq!(code, Some(0), "{stderr}");
+        let doc: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+        let setup = Setup::from_file_as(
+            &path,
+            Some(0.01),
+            Some(if profile == "ideal" {
+                patwin::scenario::Profile::Ideal
+            } else {
+                patwin::scenario::Profile::Realistic
+            }),
+        )
+        .unwrap();
+        let nominal = &setup.nominal_joints[setup.controlled[0]];
+        assert_eq!(
+            doc["params"]["mn"].as_f64().unwrap(),
+            nominal.jn,
+            "{profile}"
+        );
+        assert_eq!(
+            doc["params"]["ktn"].as_f64().unwrap(),
+            nominal.ktn,
+            "{profile}"
+        );
+        let jn = setup.scenario.control.gains.jn[0];
+        if profile == "realistic" {
+            assert!((nominal.jn / jn - 1.1).abs() < 1e-12, "{}", nominal.jn);
+        } else {
+            assert_eq!(nominal.jn, jn);
+        }
+    }
+}

@@ -430,7 +430,10 @@ fn loop_params(args: &LoopArgs) -> anyhow::Result<(ControlType, SensitivityParam
                 setup.controlled.len()
             )
         })?;
-        p.mn = at(&gains.jn);
+        // The controller's beliefs as the run builds them (the profile's inertia and
+        // torque-constant errors included), not the raw gains.
+        let nominal = &setup.nominal_joints[j];
+        p.mn = nominal.jn;
         p.g = at(&gains.g);
         p.ki = at(&gains.ki);
         p.kd = at(&gains.kd);
@@ -443,7 +446,7 @@ fn loop_params(args: &LoopArgs) -> anyhow::Result<(ControlType, SensitivityParam
         }
         p.rho = s.control.pasf.rho;
         p.period = s.control.pasf.period;
-        p.ktn = setup.description.joints[j].motor.torque_constant;
+        p.ktn = nominal.ktn;
         if let (Some(w), Some(wall)) = (&s.wall, setup.environment.wall())
             && w.joint == setup.description.joints[j].name
         {

@@ -422,6 +422,25 @@ fn bad_metrics_and_axes_are_one_line_errors() {
     // Not a results directory.
     one_line(patwin(&[], &bare.join("missing")), &["sweep.json"]);
 
+    // A manifest whose scenario has a safety block that does not parse: an error naming the
+    // field, not the defaults' limit drawn in its place.
+    let bad = temp_dir("bad-safety");
+    write_results(
+        &bad,
+        vec![axis(KF, None, false, &[json!(1)])],
+        None,
+        &[row(0, &[(KF, json!(1))], Some(0.01), 0.0)],
+    );
+    let file = bad.join("sweep.json");
+    let mut m: Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    m["scenario"]["safety"] = json!({"operator": {"transient_n": "a lot"}});
+    std::fs::write(&file, m.to_string()).unwrap();
+    one_line(
+        patwin(&["--metric", "max_operator_force_n"], &bad),
+        &["sweep.json: scenario: safety:"],
+    );
+    let _ = std::fs::remove_dir_all(&bad);
+
     // The defaults: plot.metrics of the sweep file, DIR/<name>.png, one line on stdout.
     let (code, out, err) = patwin(&[], &dir);
     assert_eq!(code, Some(0), "{err}");

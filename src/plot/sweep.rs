@@ -354,9 +354,9 @@ struct ForceLimits {
 }
 
 impl ForceLimits {
-    fn new(manifest: &Manifest, given: Option<f64>) -> ForceLimits {
+    fn new(manifest: &Manifest, given: Option<f64>) -> anyhow::Result<ForceLimits> {
         let base = &manifest.scenario;
-        let (operator, wall) = safety_limits(base);
+        let (operator, wall) = safety_limits(base)?;
         let safety_axes: Vec<(String, bool)> = manifest
             .sweep
             .axes
@@ -364,12 +364,12 @@ impl ForceLimits {
             .filter(|a| a.path == "safety" || a.path.starts_with("safety."))
             .map(|a| (a.path.clone(), a.scale))
             .collect();
-        ForceLimits {
+        Ok(ForceLimits {
             given,
             operator,
             wall,
             per_case: (!safety_axes.is_empty()).then(|| (base.clone(), safety_axes)),
-        }
+        })
     }
 
     fn of(&self, f: Force, row: &Row) -> Option<f64> {
@@ -393,7 +393,9 @@ impl ForceLimits {
                     };
                     let _ = p.set(&mut s, v);
                 }
-                safety_limits(&s)
+                // A case whose safety values do not parse could not build: it has no result,
+                // and so no limit to draw (not the defaults).
+                safety_limits(&s).unwrap_or((None, None))
             }
             None => (self.operator, self.wall),
         };
@@ -413,21 +415,23 @@ impl ForceLimits {
     }
 }
 
-/// The transient limits (operator, wall) of a scenario's JSON, with the scenario's defaults.
-fn safety_limits(scenario: &Value) -> (Option<f64>, Option<f64>) {
-    let safety = scenario
-        .get("safety")
-        .cloned()
-        .unwrap_or_else(|| Value::Object(Default::default()));
-    let s: SafetyParams = serde_json::from_value(safety).unwrap_or_default();
-    let region = scenario
-        .pointer("/operator/body_region")
-        .and_then(|r| serde_json::from_value(r.clone()).ok())
-        .unwrap_or_default();
-    (
+/// The transient limits (operator, wall) of a scenario's JSON, with the scenario's defaults
+/// where it gives none; an error naming the field for a `safety` block or a body region that
+/// does not parse (never its defaults in its place).
+fn safety_limits(scenario: &Value) -> anyhow::Result<(Option<f64>, Option<f64>)> {
+    let s: SafetyParams = match scenario.get("safety") {
+        Some(v) => serde_json::from_value(v.clone()).map_err(|e| anyhow::anyhow!("safety: {e}"))?,
+        None => SafetyParams::default(),
+    };
+    let region = match scenario.pointer("/operator/body_region") {
+        Some(r) => serde_json::from_value(r.clone())
+            .map_err(|e| anyhow::anyhow!("operator.body_region: {e}"))?,
+        None => Default::default(),
+    };
+    Ok((
         s.operator.resolve(region).map(|l| l.transient_n),
         s.wall.map(|l| l.transient_n),
-    )
+    ))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -676,7 +680,8 @@ impl<'a> Study<'a> {
             name: manifest.sweep.name.clone(),
             manifest,
             rows,
-            limits: ForceLimits::new(manifest, given),
+            limits: ForceLimits::new(manifest, given)
+                .map_err(|e| anyhow::anyhow!("{}: scenario: {e}", manifest_file.display()))?,
             axes,
             x,
             y,

@@ -252,12 +252,12 @@ fn finish(
         .map(|e| e.objectives())
         .unwrap_or_default();
     let objectives_note = match &st.evaluator {
-        None => Some("the objectives could not be set up (invalid impedance gains)".into()),
-        Some(_) if objectives.is_empty() && matches!(ending, Ending::Diverged(_)) => Some(format!(
+        Err(e) => Some(format!("the objectives could not be set up: {e}")),
+        Ok(_) if objectives.is_empty() && matches!(ending, Ending::Diverged(_)) => Some(format!(
             "the run diverged at {sim_seconds:.2} s, before any graded window began"
         )),
-        Some(e) if objectives.is_empty() => e.empty_reason(sim_seconds),
-        Some(_) => None,
+        Ok(e) if objectives.is_empty() => e.empty_reason(sim_seconds),
+        Ok(_) => None,
     };
     if let Some(note) = &objectives_note {
         warnings.push(format!("no objectives: {note}"));

@@ -30,7 +30,8 @@ pub(super) struct Stages {
     cmds_all: Vec<Commands>,
     tau_ext: Vec<f64>,
     estimates: Vec<Signals>,
-    pub evaluator: Option<Evaluator>,
+    /// The objectives' grader, or why it could not be set up (the summary says so).
+    pub evaluator: Result<Evaluator, crate::control::ControlError>,
     pub truth: Option<TruthObserver>,
     pub estimator_grader: EstimatorGrader,
     pub saturated_ticks: Vec<u64>,
@@ -115,8 +116,7 @@ impl Stages {
                     .flex
                     .map_or(0.0, |f| 1.0 / f.stiffness)
             }),
-        })
-        .ok();
+        });
         Stages {
             n,
             vel_limits: setup
@@ -239,7 +239,7 @@ impl Stages {
             *e = Signals::from(&self.ticks[j]);
         }
         let running = !setup.twin.is_stopped();
-        if let Some(ev) = &mut self.evaluator {
+        if let Ok(ev) = &mut self.evaluator {
             ev.push(t, setup.commands.last(), signals, &self.estimates, running);
         }
         self.estimator_grader

@@ -9,6 +9,7 @@ pub mod analysis;
 pub mod cli;
 pub mod contact;
 pub mod control;
+pub mod field;
 pub mod figures;
 pub mod live;
 pub mod output;

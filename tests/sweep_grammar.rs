@@ -146,6 +146,41 @@ fn scale_multiplies_every_number_and_null_removes_a_field() {
     assert!((w.omega() - std::f64::consts::TAU / 1.8).abs() < 1e-12);
 }
 
+/// A case that cannot build says which field, as a typed error (its path and reason apart); an
+/// axis that scales what is not a number is refused when the sweep loads, naming the field.
+#[test]
+fn a_case_that_cannot_build_names_its_field() {
+    let dir = common::temp_dir("sweep-field");
+    let p = write_sweep(
+        &dir,
+        "s.json",
+        "pfav",
+        json!({"axes": [{"path": "wall.stiffness_n_per_m", "values": [-5, 1500]}]}),
+    );
+    let s = Sweep::load(&p).unwrap();
+    let e = match patwin::sweep::runner::build_case(&s, &s.case(0)) {
+        Err(e) => e,
+        Ok(_) => panic!("a negative wall stiffness built"),
+    };
+    assert_eq!(e.path, "wall.stiffness_n_per_m");
+    assert!(e.reason.contains("> 0"), "{e}");
+    let p = write_sweep(
+        &dir,
+        "t.json",
+        "pfav",
+        json!({"axes": [{"path": "control.type", "scale": true, "values": [2]}]}),
+    );
+    // Refused when the sweep loads (every axis value is applied to the scenario then).
+    let err = match Sweep::load(&p) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("a scaled string was accepted"),
+    };
+    assert!(
+        err.contains("control.type") && err.contains("not a number"),
+        "{err}"
+    );
+}
+
 /// Each bad sweep file: the one-line error names the file and the field.
 #[test]
 fn bad_sweep_files_name_the_file_and_the_field() {

@@ -192,9 +192,13 @@ impl RealismSpec {
     /// The values for an arm whose robot files give the gears `robot_gears` (per joint,
     /// `(stiffness, damping)` or `None`: the `realistic` profile's flexible joints unless the
     /// block gives its own `flexibility`); an error names the field (under `realism.`).
-    pub fn resolve(&self, robot_gears: &[Option<(f64, f64)>]) -> Result<Realism, (String, String)> {
+    pub fn resolve(
+        &self,
+        robot_gears: &[Option<(f64, f64)>],
+    ) -> Result<Realism, crate::field::FieldError> {
         let n = robot_gears.len();
-        let field = |f: &str, reason: String| (format!("realism.{f}"), reason);
+        let field =
+            |f: &str, reason: String| crate::field::FieldError::new(format!("realism.{f}"), reason);
         let real = self.profile == Profile::Realistic;
         let pick = |x: Option<f64>, realistic: f64, ideal: f64| {
             x.unwrap_or(if real { realistic } else { ideal })

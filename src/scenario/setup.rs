@@ -144,9 +144,9 @@ impl Setup {
                     .map(|k| (k, j.motor.gear_damping.unwrap_or(0.0)))
             })
             .collect();
-        let realism = s.realism.resolve(&gears).unwrap_or_else(|(field, reason)| {
+        let realism = s.realism.resolve(&gears).unwrap_or_else(|e| {
             // Go on with the ideal arm, to check the rest.
-            errs.push(err(&field, reason));
+            errs.push(err(&e.path, e.reason));
             RealismSpec::profile(Profile::Ideal)
                 .resolve(&gears)
                 .expect("the ideal profile resolves")

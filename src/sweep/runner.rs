@@ -320,7 +320,7 @@ pub fn run_case(
     let params = params_map(case);
     let setup = match build_case(sweep, case) {
         Ok(s) => s,
-        Err(reason) => return Some(Row::invalid(case.index, params, reason)),
+        Err(e) => return Some(Row::invalid(case.index, params, e.to_string())),
     };
     if let Some(dir) = recording.and_then(Path::parent)
         && let Err(e) = std::fs::create_dir_all(dir)
@@ -361,21 +361,22 @@ impl Sweep {
     }
 }
 
-/// The setup of a case. The error is one line naming the scenario's field, without a file
-/// (the row is the same wherever the sweep ran).
-pub fn build_case(sweep: &Sweep, case: &Case) -> Result<Setup, String> {
+/// The setup of a case. The error names the scenario's field, without a file (the row is the
+/// same wherever the sweep ran); applying the case's values to the scenario names the axis.
+pub fn build_case(sweep: &Sweep, case: &Case) -> Result<Setup, crate::field::FieldError> {
     build_scenario(sweep, sweep.scenario_json(case)?)
 }
 
-fn build_scenario(sweep: &Sweep, json: Value) -> Result<Setup, String> {
-    let mut scenario = crate::scenario::parse(&sweep.scenario_path, &json.to_string())
-        .map_err(|e| format!("{}: {}", e.field, e.reason))?;
+fn build_scenario(sweep: &Sweep, json: Value) -> Result<Setup, crate::field::FieldError> {
+    let named =
+        |e: crate::scenario::ScenarioError| crate::field::FieldError::new(e.field, e.reason);
+    let mut scenario =
+        crate::scenario::parse(&sweep.scenario_path, &json.to_string()).map_err(named)?;
     if let Some(d) = sweep.spec.duration_s {
         scenario.shift_events(scenario.duration_s - d);
         scenario.duration_s = d;
     }
-    Setup::build(scenario, &sweep.scenario_path, None)
-        .map_err(|e| format!("{}: {}", e.field, e.reason))
+    Setup::build(scenario, &sweep.scenario_path, None).map_err(named)
 }
 
 /// Deletes a passing case's recording under `--record-failing`.

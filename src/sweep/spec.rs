@@ -499,11 +499,17 @@ impl Sweep {
         Case { index, params }
     }
 
-    /// The scenario JSON of a case.
-    pub fn scenario_json(&self, case: &Case) -> Result<Value, String> {
+    /// The scenario JSON of a case; an error names the axis' field in the scenario.
+    pub fn scenario_json(&self, case: &Case) -> Result<Value, crate::field::FieldError> {
         let mut s = self.base.clone();
         for ((_, v), axis) in case.params.iter().zip(&self.axes) {
-            axis.apply(&mut s, v)?;
+            axis.apply(&mut s, v).map_err(|reason| {
+                let path = axis.path.to_string();
+                let reason = reason
+                    .strip_prefix(&format!("{path}: "))
+                    .map_or(reason.clone(), str::to_string);
+                crate::field::FieldError::new(path, reason)
+            })?;
         }
         Ok(s)
     }

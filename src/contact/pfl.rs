@@ -21,6 +21,19 @@ use super::region::RegionFigures;
 use crate::robot::model::NominalModel;
 use crate::twin::Twin;
 
+/// The linear-velocity Jacobian of the world point `point` fixed to link `link` (0 = base) at
+/// the twin's current state: column j is `a_j × (p − o_j)` for the joints before the link (world
+/// axis a_j through o_j), zero for the others (m/rad).
+fn point_jacobian(twin: &Twin, link: usize, point: &Point3<f64>) -> Matrix3xX<f64> {
+    let n = twin.dof();
+    let mut j = Matrix3xX::zeros(n);
+    for k in 0..link.min(n) {
+        let (axis, origin) = twin.joint_axis(k);
+        j.set_column(k, &axis.cross(&(point - origin)));
+    }
+    j
+}
+
 /// The worst approach of a run against ISO/TS 15066's permissible speed.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PflWorst {
@@ -112,12 +125,7 @@ impl PowerForceLimiting {
         point: &Point3<f64>,
         u: &Vector3<f64>,
     ) -> Option<(DVector<f64>, DVector<f64>)> {
-        let n = twin.dof();
-        let mut ju = DVector::zeros(n);
-        for j in 0..link.min(n) {
-            let (axis, origin) = twin.joint_axis(j);
-            ju[j] = u.dot(&axis.cross(&(point - origin)));
-        }
+        let ju = point_jacobian(twin, link, point).transpose() * u;
         let m = self.model.mass_matrix(&twin.state().position);
         let x = m.cholesky()?.solve(&ju);
         Some((ju, x))
@@ -155,12 +163,7 @@ impl PowerForceLimiting {
         point: &Point3<f64>,
         velocity: &Vector3<f64>,
     ) -> Option<Vec<f64>> {
-        let n = twin.dof();
-        let mut j = Matrix3xX::zeros(n);
-        for k in 0..link.min(n) {
-            let (axis, origin) = twin.joint_axis(k);
-            j.set_column(k, &axis.cross(&(point - origin)));
-        }
+        let j = point_jacobian(twin, link, point);
         let m = self.model.mass_matrix(&twin.state().position);
         let minv_jt = m.cholesky()?.solve(&j.transpose());
         let lambda_inv = &j * &minv_jt;

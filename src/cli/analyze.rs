@@ -420,9 +420,7 @@ fn loop_params(args: &LoopArgs) -> anyhow::Result<(ControlType, SensitivityParam
     if let Some(path) = &args.scenario {
         let setup = crate::scenario::Setup::from_file_as(path, Some(0.01), args.realism)?;
         let s = &setup.scenario;
-        let gains = &s.control.gains;
         let joint = args.joint;
-        let at = |v: &Vec<f64>| v.get(joint).copied().unwrap_or(0.0);
         let j = *setup.controlled.get(joint).ok_or_else(|| {
             anyhow::anyhow!(
                 "{}: --joint {joint}: the scenario controls {} joints",
@@ -433,16 +431,17 @@ fn loop_params(args: &LoopArgs) -> anyhow::Result<(ControlType, SensitivityParam
         // The controller's beliefs as the run builds them (the profile's inertia and
         // torque-constant errors included), not the raw gains.
         let nominal = &setup.nominal_joints[j];
+        let gains = &setup.joint_gains[j];
         p.mn = nominal.jn;
-        p.g = at(&gains.g);
-        p.ki = at(&gains.ki);
-        p.kd = at(&gains.kd);
-        p.kf = at(&gains.kf);
+        p.g = gains.g_dob;
+        p.ki = gains.ki;
+        p.kd = gains.kd;
+        p.kf = gains.kf;
         // Impedance gains only where the scenario has them (others keep the defaults).
-        if at(&gains.jv) > 0.0 {
-            p.mv = at(&gains.jv);
-            p.dv = at(&gains.dv);
-            p.kv = at(&gains.kv);
+        if gains.mv > 0.0 {
+            p.mv = gains.mv;
+            p.dv = gains.dv;
+            p.kv = gains.kv;
         }
         p.rho = s.control.pasf.rho;
         p.period = s.control.pasf.period;

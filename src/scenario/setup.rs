@@ -39,6 +39,10 @@ pub struct Setup {
     pub realism: Realism,
     /// Each joint controller's nominal joint (its beliefs: Jn, Ktn, friction), URDF order.
     pub nominal_joints: Vec<NominalJoint>,
+    /// Each joint controller's gains as its controller was built with them (defaults and the
+    /// hold's gains resolved; `jv` named `mv`, `g` as `g_dob` and `g_rtob`), URDF order: what
+    /// everything downstream reads instead of the scenario's raw `control.gains`.
+    pub joint_gains: Vec<crate::control::Gains>,
 }
 
 impl Setup {
@@ -314,6 +318,7 @@ impl Setup {
         };
         let mut controllers = Vec::with_capacity(n);
         let mut nominal_joints = Vec::with_capacity(n);
+        let mut joint_gains = Vec::with_capacity(n);
         for j in 0..n {
             let (params, field) = match controlled.iter().position(|&x| x == j) {
                 Some(k) => (
@@ -362,6 +367,7 @@ impl Setup {
                 ),
             };
             nominal_joints.push(params.nominal.clone());
+            joint_gains.push(params.gains.clone());
             let held = !controlled.contains(&j);
             let named = |e: crate::control::ControlError| {
                 let p = e.param().to_string();
@@ -482,6 +488,7 @@ impl Setup {
             duration_s,
             realism,
             nominal_joints,
+            joint_gains,
         })
     }
 }

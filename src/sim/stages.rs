@@ -74,11 +74,13 @@ impl Stages {
             setup.controlled.iter().map(|&j| names[j].clone()).collect();
         let pasf = &s.control.pasf;
         let steady_from = s.steady_from();
-        let imp: Vec<(f64, f64, f64)> = (0..m)
-            .map(|k| {
-                let g = &s.control.gains;
-                let at = |v: &Vec<f64>| v.get(k).copied().unwrap_or(0.0);
-                (at(&g.jv), at(&g.dv), at(&g.kv))
+        // The impedance each controlled joint's controller was built with (resolved gains).
+        let imp: Vec<(f64, f64, f64)> = setup
+            .controlled
+            .iter()
+            .map(|&j| {
+                let g = &setup.joint_gains[j];
+                (g.mv, g.dv, g.kv)
             })
             .collect();
         let theta0: Vec<f64> = setup.controlled.iter().map(|&j| setup.q0[j]).collect();

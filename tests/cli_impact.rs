@@ -124,3 +124,26 @@ fn impact_refuses_a_scenario_without_a_touch_and_bad_numbers_in_one_line() {
         assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
     }
 }
+
+/// `--out` on a disk that cannot hold the recording is refused before the run, as `run` does.
+#[test]
+fn impact_refuses_a_recording_that_cannot_fit() {
+    let dir = temp_dir("cli-impact-space");
+    let mut j = json("impact_position");
+    j["duration_s"] = 1e9.into();
+    let file = write_scenario(&dir, "long.json", j);
+    let out = dir.join("long.mcap");
+    let (code, stderr) = patwin(&[
+        "impact",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(
+        stderr.contains("long.mcap: the recording would take about"),
+        "{stderr}"
+    );
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(!out.exists());
+}

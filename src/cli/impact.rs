@@ -117,6 +117,9 @@ pub fn run(args: ImpactArgs) -> anyhow::Result<i32> {
         .map(|o| o.body_region)
         .unwrap_or_default();
     let setup = Setup::build(scenario, file, args.duration)?;
+    if let Some(out) = &args.out {
+        super::run::check_space(out, (setup.duration_s / setup.scenario.ts_s).round())?;
+    }
     let name = setup.scenario.name.clone();
     let moving = setup
         .scenario

@@ -167,7 +167,7 @@ pub const RECORDING_BYTES_PER_TICK: f64 = 1030.0;
 
 /// Refuses a recording of `ticks` ticks that would not fit in the free space of `out`'s file
 /// system (and warns when it would take more than half of it), before the run.
-fn check_space(out: &std::path::Path, ticks: f64) -> anyhow::Result<()> {
+pub(crate) fn check_space(out: &std::path::Path, ticks: f64) -> anyhow::Result<()> {
     let dir = out
         .parent()
         .filter(|d| !d.as_os_str().is_empty() && d.is_dir())

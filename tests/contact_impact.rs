@@ -168,10 +168,7 @@ fn moving_arm_without_a_free_flight_is_refused_naming_the_field() {
     let t = s.operator.as_mut().unwrap().touch.as_mut().unwrap();
     t.free_flight = false;
     t.moving = Mover::Arm;
-    let err = match Setup::build(s, &scenario_path("impact_position"), Some(0.01)) {
-        Err(e) => e.to_string(),
-        Ok(_) => panic!("accepted"),
-    };
+    let err = build_error(s, "impact_position");
     assert!(err.contains("operator.touch.moving"), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
 }

@@ -12,7 +12,6 @@ use common::*;
 use nalgebra::{Point3, Vector3};
 use patwin::contact::{Environment, OperatorParams, WallParams};
 use patwin::robot::RobotDescription;
-use patwin::scenario::Setup;
 use patwin::twin::{Twin, TwinParams};
 
 fn desc() -> RobotDescription {
@@ -187,10 +186,7 @@ fn the_wall_meets_a_link_collider_other_than_the_probe() {
 fn a_non_finite_offset_is_refused_naming_the_field() {
     let mut s = load("pvai");
     s.operator.as_mut().unwrap().offset_m[1] = f64::NAN;
-    let err = match Setup::build(s, &scenario_path("pvai"), Some(0.01)) {
-        Err(e) => e.to_string(),
-        Ok(_) => panic!("a NaN offset was accepted"),
-    };
+    let err = build_error(s, "pvai");
     assert!(err.contains("operator.offset_m"), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
 }
@@ -208,10 +204,7 @@ fn a_hand_resting_inside_a_link_is_refused_naming_it() {
     t.direction = [0.523, 0.6, -0.606];
     t.finger_radius_m = None;
     t.standoff_m = 0.02;
-    let err = match Setup::build(s, &scenario_path("pvai"), Some(0.01)) {
-        Err(e) => e.to_string(),
-        Ok(_) => panic!("a hand inside the arm was accepted"),
-    };
+    let err = build_error(s, "pvai");
     assert!(
         err.contains("operator") && err.contains("inside link_3_u") && err.contains("2.7 mm"),
         "{err}"

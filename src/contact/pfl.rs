@@ -115,22 +115,6 @@ impl PowerForceLimiting {
         }
     }
 
-    /// The arm's mobility at the world point `point` of link `link` (0 = base) along the unit
-    /// direction `u`, at the twin's current state: `Jᵀu` and `M⁻¹ Jᵀ u` (the joint velocities
-    /// per unit impulse along `u`); `None` if the mass matrix is not positive definite.
-    fn mobility(
-        &self,
-        twin: &Twin,
-        link: usize,
-        point: &Point3<f64>,
-        u: &Vector3<f64>,
-    ) -> Option<(DVector<f64>, DVector<f64>)> {
-        let ju = point_jacobian(twin, link, point).transpose() * u;
-        let m = self.model.mass_matrix(&twin.state().position);
-        let x = m.cholesky()?.solve(&ju);
-        Some((ju, x))
-    }
-
     /// The robot's effective mass (kg) at the world point `point` of link `link` (0 = base)
     /// along the unit direction `u`, at the twin's current state: `1 / (uᵀ J M⁻¹ Jᵀ u)`.
     /// Infinite where no joint moves the point along `u`.
@@ -141,9 +125,11 @@ impl PowerForceLimiting {
         point: &Point3<f64>,
         u: &Vector3<f64>,
     ) -> f64 {
-        match self.mobility(twin, link, point, u) {
-            Some((ju, x)) => {
-                let inv = ju.dot(&x);
+        let ju = point_jacobian(twin, link, point).transpose() * u;
+        let m = self.model.mass_matrix(&twin.state().position);
+        match m.cholesky() {
+            Some(c) => {
+                let inv = ju.dot(&c.solve(&ju));
                 if inv > 0.0 { 1.0 / inv } else { f64::INFINITY }
             }
             None => f64::NAN,

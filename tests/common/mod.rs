@@ -20,6 +20,15 @@ pub fn load(name: &str) -> Scenario {
     patwin::scenario::load(&scenario_path(name)).expect("bundled scenario parses")
 }
 
+/// The error of building `s` (read as `scenarios/<name>.json`, 10 ms long) that must refuse it;
+/// panics if it builds.
+pub fn build_error(s: Scenario, name: &str) -> String {
+    match Setup::build(s, &scenario_path(name), Some(0.01)) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("{name}: the broken scenario was accepted"),
+    }
+}
+
 /// Moves a scenario's operator touch to `t` seconds.
 pub fn touch_at(s: &mut Scenario, t: f64) {
     s.operator

@@ -4,20 +4,19 @@
 //! Data flows one way through a 10 kHz tick: [`twin`] (the truth: rapier multibody, motors,
 //! encoders) -> [`control`] (pure discrete-time blocks, fed with the beliefs of [`robot`]) ->
 //! back to the twin's motors; [`contact`] supplies the environment and [`record`] consumes the tick.
+//! [`sim`] runs the loop and grades it; [`scenario`] builds everything from a scenario file.
+//!
+//! The command line, the figures, the sweep runner and the live view are in the `patwin-cli`
+//! crate (`cli/`), which builds the `patwin` binary.
 
 pub mod analysis;
-pub mod cli;
 pub mod contact;
 pub mod control;
 pub mod field;
-pub mod figures;
-pub mod live;
 pub mod output;
-pub mod plot;
 pub mod record;
 pub mod robot;
 pub mod scenario;
 pub mod sim;
-pub mod sweep;
 pub mod twin;
 pub mod verify;

@@ -259,18 +259,18 @@ fn ik_pose_round_trip() {
 // Collision shapes: adjacent links may overlap (the twin disables those pairs), non-adjacent
 // links must be apart at the zero posture and at (a), (b), (c).
 
-fn parry_pose(iso: &Isometry3<f64>) -> parry3d_f64::math::Pose {
+fn parry_pose(iso: &Isometry3<f64>) -> rapier3d_f64::parry::math::Pose {
     let t = iso.translation.vector;
     let r = iso.rotation;
-    parry3d_f64::math::Pose::from_parts(
-        parry3d_f64::math::Vector::new(t.x, t.y, t.z),
-        parry3d_f64::math::Rotation::from_xyzw(r.i, r.j, r.k, r.w),
+    rapier3d_f64::parry::math::Pose::from_parts(
+        rapier3d_f64::parry::math::Vector::new(t.x, t.y, t.z),
+        rapier3d_f64::parry::math::Rotation::from_xyzw(r.i, r.j, r.k, r.w),
     )
 }
 
-fn parry_shape(g: &Geometry) -> (Box<dyn parry3d_f64::shape::Shape>, Isometry3<f64>) {
-    use parry3d_f64::math::Vector as V;
-    use parry3d_f64::shape::{Ball, Capsule, Cuboid, Cylinder};
+fn parry_shape(g: &Geometry) -> (Box<dyn rapier3d_f64::parry::shape::Shape>, Isometry3<f64>) {
+    use rapier3d_f64::parry::math::Vector as V;
+    use rapier3d_f64::parry::shape::{Ball, Capsule, Cuboid, Cylinder};
     // parry's cylinders and capsules run along y, URDF's along z: rotate y onto z.
     let y_to_z = Isometry3::from_parts(
         Default::default(),
@@ -306,7 +306,7 @@ fn link_distance(d: &RobotDescription, m: &NominalModel, q: &[f64], a: usize, b:
         for sb in &d.links[b].collisions {
             let (gb, fb) = parry_shape(&sb.geometry);
             let pb = parry_pose(&(poses[b] * sb.origin * fb));
-            let dist = parry3d_f64::query::distance(&pa, ga.as_ref(), &pb, gb.as_ref())
+            let dist = rapier3d_f64::parry::query::distance(&pa, ga.as_ref(), &pb, gb.as_ref())
                 .unwrap()
                 .distance;
             best = best.min(dist);

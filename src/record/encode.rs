@@ -1,6 +1,6 @@
 //! A tick as the recording's topic messages: the one encoding of `/joints`, `/pa`, `/truth`,
 //! `/command`, `/task`, `/contact`, `/tf` and `/scene`, shared by the MCAP writer
-//! ([`super::writer`]) and the live server ([`crate::live`]). The messages live in the encoder
+//! ([`super::writer`]) and the live server (`patwin_cli::live`). The messages live in the encoder
 //! and are refilled: no allocation per tick once their buffers have grown to the arm's width.
 
 use foxglove::Encode;

@@ -8,11 +8,22 @@ use patwin::record::tick::Tick;
 use patwin::scenario::{Scenario, Setup};
 use patwin::sim::{self, RunOptions, Summary};
 
+/// The repository's root: the library's manifest directory (these helpers are also included by
+/// the tests of the `cli/` crate, one directory below).
+pub fn repo_root() -> PathBuf {
+    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
+    if here.join("scenarios").is_dir() {
+        here.to_path_buf()
+    } else {
+        here.parent()
+            .expect("cli/ is inside the repository")
+            .to_path_buf()
+    }
+}
+
 /// The bundled scenario file `scenarios/<name>.json`.
 pub fn scenario_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenarios")
-        .join(format!("{name}.json"))
+    repo_root().join("scenarios").join(format!("{name}.json"))
 }
 
 /// Loads a bundled scenario.
@@ -119,7 +130,7 @@ pub fn temp_dir(tag: &str) -> PathBuf {
 
 /// Writes a scenario JSON into `dir` with its `robot` pointing at the bundled URDF.
 pub fn write_scenario(dir: &Path, file: &str, mut json: serde_json::Value) -> PathBuf {
-    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("robot/motoman_yr_upj3.urdf");
+    let urdf = repo_root().join("robot/motoman_yr_upj3.urdf");
     if json.get("robot").is_some() {
         json["robot"] = serde_json::Value::String(urdf.display().to_string());
     }
@@ -156,31 +167,6 @@ pub fn write_foreign_mcap(path: &Path) {
         .unwrap();
     }
     w.finish().unwrap();
-}
-
-/// Runs the `patwin` binary with `args`; (exit code, stderr).
-pub fn patwin(args: &[&str]) -> (Option<i32>, String) {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_patwin"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-/// Runs the `patwin` binary with `args`; (exit code, stdout, stderr).
-pub fn patwin_out(args: &[&str]) -> (Option<i32>, String, String) {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_patwin"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
 }
 
 /// The bundled scenario `name` as JSON under the `ideal` profile: the paper's ideal arm, the

@@ -69,17 +69,15 @@ fn bench(c: &mut Criterion) {
     let (mut all_twin, all_env) = pressing();
     let ball = {
         let tool = all_twin.link_pose(3).translation.vector;
-        let w = all_twin.world_mut();
-        let body = w.insert_body(
+        let (_, colliders) = all_twin.insert_body(
             RigidBodyBuilder::fixed().translation(patwin::twin::convert::vector(&(tool * 0.5))),
-        );
-        w.insert_collider(
-            ColliderBuilder::ball(0.4)
+            [ColliderBuilder::ball(0.4)
                 .density(0.0)
                 .collision_groups(patwin::contact::groups::hand(true))
-                .solver_groups(InteractionGroups::none()),
-            Some(body),
-        )
+                .solver_groups(InteractionGroups::none())
+                .build()],
+        );
+        colliders[0]
     };
     all_twin.step();
     let all_world = all_twin.world();

@@ -64,26 +64,22 @@ fn twin_step(c: &mut Criterion) {
 /// forward kinematics and solver set-up that every step pays). Not a configuration patwin runs;
 /// it says how much of `twin_step` is the twin's own choices (colliders, friction, limits).
 fn rapier_floor(c: &mut Criterion) {
-    use rapier3d_f64::prelude::JointAxesMask;
-    let (desc, q0, currents) = arm(0.0);
+    let (mut desc, q0, currents) = arm(0.0);
+    // No collision shapes, and limits no posture comes near (the twin keeps a limit's
+    // constraint off away from it).
+    for link in &mut desc.links {
+        link.collisions.clear();
+    }
+    for j in &mut desc.joints {
+        (j.lower, j.upper) = (-1e3, 1e3);
+    }
     let bare = || {
-        let mut twin = Twin::new(
+        Twin::new(
             &desc,
             TwinParams::from_description(&desc).frictionless(),
             &q0,
         )
-        .unwrap();
-        let arm = twin.handles().clone();
-        let w = twin.world_mut();
-        for &h in arm.colliders.iter().flatten() {
-            w.colliders
-                .remove(h, &mut w.islands, &mut w.bodies, &mut w.soft_bodies, true);
-        }
-        let mb = w.multibody_joints.get_multibody_mut(arm.multibody).unwrap();
-        for i in 1..=arm.joints.len() {
-            mb.link_mut(i).unwrap().joint.data.limit_axes = JointAxesMask::empty();
-        }
-        twin
+        .unwrap()
     };
     c.bench_function(
         "rapier floor (same multibody, no colliders, friction or limits)",

@@ -211,7 +211,7 @@ pub fn inertia_ratios(setup: &Setup) -> Vec<InertiaRatio> {
         .iter()
         .map(|&j| InertiaRatio {
             joint: setup.description.joints[j].name.clone(),
-            jn: setup.nominal_joints[j].jn,
+            jn: setup.joint_params()[j].nominal.jn,
             j: diag[j],
         })
         .collect()
@@ -246,7 +246,7 @@ fn result(path: &Path, s: Summary, inertia: Vec<InertiaRatio>) -> ExperimentResu
         failures: s.failures.clone(),
         error: match &s.ending {
             Ending::Diverged(r) => Some(format!("diverged: {r}")),
-            Ending::Failed(r) => Some(r.clone()),
+            Ending::Failed(r) => Some(r.to_string()),
             Ending::Interrupted => Some("interrupted".into()),
             _ => None,
         },

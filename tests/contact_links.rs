@@ -245,16 +245,9 @@ fn the_arm_moving_into_a_resting_hand_peaks_as_iso_s_two_body_model() {
             j.set_column(k, &axis.cross(&(spot - origin)));
         }
         let qd = j.try_inverse().unwrap() * (-d * v);
-        let dofs = twin.handles().dofs.clone();
-        let mb_index = twin.handles().multibody;
-        {
-            let world = twin.world_mut();
-            let mb = world.multibody_joints.get_multibody_mut(mb_index).unwrap();
-            let mut gv = mb.generalized_velocity_mut();
-            for k in 0..3 {
-                gv[dofs[k]] = qd[k];
-            }
-        }
+        let mut velocities = vec![0.0; 6];
+        velocities[..3].copy_from_slice(qd.as_slice());
+        twin.set_joint_velocities(&velocities).unwrap();
         let (mut peak, mut first) = (0.0f64, None);
         for _ in 0..2000 {
             twin.set_currents(&[0.0; 6]);

@@ -63,7 +63,7 @@ fn a_frictionless_fingertip_sliding_from_link_3_onto_link_4_stays_within_its_spr
     // Poses every tick, for the hand's speed relative to link 4.
     s.record.tf_rate_hz = 10_000.0;
     let setup = Setup::build(s, &scenario_path("tuned/pvai"), None).expect("builds");
-    let names = setup.environment.contact_names().to_vec();
+    let names = setup.environment().contact_names().to_vec();
     let link3 = names.iter().position(|n| n == "link_3_u").unwrap() as u16;
     let link4 = names.iter().position(|n| n == "link_4_r").unwrap() as u16;
 

@@ -15,7 +15,7 @@ fn record(name: &str, seconds: f64) -> (patwin::record::Recording, Vec<f64>) {
     let out = dir.join(format!("{name}.mcap"));
     let setup =
         patwin::scenario::Setup::build(load(name), &scenario_path(name), Some(seconds)).unwrap();
-    let q0 = setup.q0.clone();
+    let q0 = setup.q0().to_vec();
     patwin::sim::run(setup, patwin::sim::RunOptions::recording(&out));
     let rec = read_recording(&out, &[]).unwrap();
     let _ = std::fs::remove_dir_all(&dir);

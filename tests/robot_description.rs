@@ -154,7 +154,11 @@ fn named_postures() {
         }
     }
     let err = d.posture("nope").unwrap_err();
-    assert!(err.contains("a, b, c, w, zero"), "{err}");
+    assert_eq!(err.known, ["a", "b", "c", "w", "zero"]);
+    assert_eq!(
+        err.to_string(),
+        "unknown posture 'nope' (known: a, b, c, w, zero)"
+    );
 }
 
 #[test]

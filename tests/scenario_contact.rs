@@ -12,7 +12,7 @@ use patwin::sim::Ending;
 fn arc_radius(name: &str) -> f64 {
     let setup =
         patwin::scenario::Setup::build(load(name), &scenario_path(name), Some(0.01)).unwrap();
-    setup.commands.arc_radius().expect("arc commands")
+    setup.commands().arc_radius().expect("arc commands")
 }
 
 #[test]

@@ -54,7 +54,7 @@ fn graded(name: &str, profile: Option<Profile>) -> Summary {
 fn pvaf_interference(name: &str) -> (f64, f64) {
     let s = load(name);
     let setup = patwin::scenario::Setup::build(s.clone(), &scenario_path(name), None).unwrap();
-    let r = setup.environment.wall().expect("pvaf has a wall").radius;
+    let r = setup.environment().wall().expect("pvaf has a wall").radius;
     let p = &s.control.pasf;
     let g = &s.control.gains;
     let (ki, kf) = (g.ki[0], g.kf[0]);

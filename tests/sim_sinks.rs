@@ -101,7 +101,17 @@ fn a_sinks_error_fails_the_run_with_its_message() {
         }),
     );
     match &summary.ending {
-        Ending::Failed(why) => assert_eq!(why, "counter: the counter's disk is gone"),
+        // The sink's own error, kept typed, and its one line.
+        Ending::Failed(why @ patwin::sim::RunFailure::Sink(e)) => {
+            assert!(matches!(
+                **e,
+                patwin::sim::SinkError::Other {
+                    sink: "counter",
+                    ..
+                }
+            ));
+            assert_eq!(why.to_string(), "counter: the counter's disk is gone");
+        }
         e => panic!("ended {e:?}"),
     }
     assert_eq!(summary.steps, 100);

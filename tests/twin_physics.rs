@@ -112,45 +112,6 @@ fn gravity_torques_hold_every_posture() {
     assert!(max_abs_diff(&twin.state().position, &q0) > 1e-2);
 }
 
-/// Joint coordinates changed straight in rapier between two steps (without running forward
-/// kinematics) take effect in the very next step: rapier's start-of-step kinematics must see
-/// the change. Held from then on with the gravity torques of the new posture, the arm stays as
-/// still as in `gravity_torques_hold_every_posture`; one step of dynamics at the old posture
-/// would kick it by far more.
-#[test]
-fn coordinates_set_between_steps_take_effect_at_once() {
-    let desc = load();
-    let model = NominalModel::new(&desc).unwrap();
-    let q0 = posture(&desc, "c");
-    let params = TwinParams::from_description(&desc).frictionless();
-    let mut twin = Twin::new(&desc, params, &q0).unwrap();
-    let zero = vec![0.0; desc.dof()];
-    hold_with(&mut twin, &desc, &model, &zero, 100);
-
-    let arm = twin.handles().clone();
-    let mb = twin
-        .world_mut()
-        .multibody_joints
-        .get_multibody_mut(arm.multibody)
-        .unwrap();
-    let mut disp = vec![0.0; mb.ndofs()];
-    disp[arm.dofs[1]] = 0.4;
-    disp[arm.dofs[2]] = -0.4;
-    mb.apply_displacements(&disp);
-    let mut q1 = twin.state().position.clone();
-    q1[1] += 0.4;
-    q1[2] -= 0.4;
-
-    twin.set_currents(&currents(&desc, &model.gravity_torques(&q1)));
-    twin.step();
-    hold_with(&mut twin, &desc, &model, &zero, 2_000);
-    let drift = max_abs_diff(&twin.state().position, &q1);
-    assert!(
-        drift < 1e-6,
-        "drift {drift} rad after the coordinates changed"
-    );
-}
-
 // ---------------------------------------------------------------------------------------------
 // Friction (joint 1 at the posture "zero": its axis is vertical, gravity does not load it, and
 // the nominal mass matrix has no coupling in its row, so J = M₁₁ exactly; the other joints are
@@ -752,9 +713,11 @@ fn links_meet_the_world_but_not_each_other() {
 
     // A fixed ball of 5 cm radius at the origin of link 3 (the U link).
     let at = twin.link_pose(3).translation.vector;
-    let w = twin.world_mut();
-    let ball_body = w.insert_body(RigidBodyBuilder::fixed().translation([at.x, at.y, at.z].into()));
-    let ball = w.insert_collider(ColliderBuilder::ball(0.05), Some(ball_body));
+    let (_, ball) = twin.insert_body(
+        RigidBodyBuilder::fixed().translation([at.x, at.y, at.z].into()),
+        [ColliderBuilder::ball(0.05).build()],
+    );
+    let ball = ball[0];
     twin.step();
     let pairs: Vec<_> = twin.world().narrow_phase.contact_pairs().collect();
     assert!(!pairs.is_empty(), "the ball overlaps the arm");

@@ -169,7 +169,7 @@ fn the_scenario_s_loop_carries_the_profile_s_model_errors() {
             }),
         )
         .unwrap();
-        let nominal = &setup.nominal_joints[setup.controlled[0]];
+        let nominal = &setup.joint_params()[setup.controlled()[0]].nominal;
         assert_eq!(
             doc["params"]["mn"].as_f64().unwrap(),
             nominal.jn,
@@ -180,7 +180,7 @@ fn the_scenario_s_loop_carries_the_profile_s_model_errors() {
             nominal.ktn,
             "{profile}"
         );
-        let jn = setup.scenario.control.gains.jn[0];
+        let jn = setup.scenario().control.gains.jn[0];
         if profile == "realistic" {
             assert!((nominal.jn / jn - 1.1).abs() < 1e-12, "{}", nominal.jn);
         } else {

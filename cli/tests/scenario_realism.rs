@@ -20,12 +20,12 @@ fn with_realism(name: &str, realism: serde_json::Value, tag: &str) -> std::path:
 #[test]
 fn the_realistic_profile_sets_every_non_ideality_and_the_model_errors() {
     let setup = Setup::from_file(&scenario_path("pvaf"), Some(0.01)).unwrap();
-    let r = &setup.realism;
+    let r = &setup.realism();
     assert_eq!(r.profile, Profile::Realistic);
-    let p = setup.twin.params();
+    let p = setup.twin().params();
     assert_eq!(p.actuator.delay_ticks, 1);
     assert_eq!(p.actuator.amplifier_bandwidth_hz, Some(2000.0));
-    for (j, d) in p.joints.iter().zip(&setup.description.joints) {
+    for (j, d) in p.joints.iter().zip(&setup.description().joints) {
         assert!((j.breakaway_friction - 1.3 * d.coulomb_friction).abs() < 1e-12);
         assert_eq!(j.stribeck_velocity, 0.02);
         assert_eq!(j.quantization, patwin::twin::Quantization::Truncate);
@@ -42,13 +42,14 @@ fn the_realistic_profile_sets_every_non_ideality_and_the_model_errors() {
     // than the scenario's own nominal values.
     let ideal =
         Setup::from_file_as(&scenario_path("pvaf"), Some(0.01), Some(Profile::Ideal)).unwrap();
-    for (real, id) in setup.nominal_joints.iter().zip(&ideal.nominal_joints) {
+    for (real, id) in setup.joint_params().iter().zip(ideal.joint_params()) {
+        let (real, id) = (&real.nominal, &id.nominal);
         assert!((real.jn / id.jn - 1.10).abs() < 1e-12);
         assert!((real.ktn / id.ktn - 1.02).abs() < 1e-12);
         assert!((real.coulomb / id.coulomb - 0.90).abs() < 1e-12 || id.coulomb == 0.0);
     }
     // The ideal profile is the old twin.
-    let p = ideal.twin.params();
+    let p = ideal.twin().params();
     assert_eq!(p.actuator.delay_ticks, 0);
     assert_eq!(p.actuator.amplifier_bandwidth_hz, None);
     assert!(p.joints.iter().all(|j| j.flex.is_none()
@@ -64,9 +65,9 @@ fn overrides_change_one_value_and_keep_the_profiles_others() {
         "override",
     );
     let s = Setup::from_file(&path, Some(0.01)).unwrap();
-    assert_eq!(s.twin.params().actuator.delay_ticks, 3);
+    assert_eq!(s.twin().params().actuator.delay_ticks, 3);
     assert_eq!(
-        s.twin.params().actuator.amplifier_bandwidth_hz,
+        s.twin().params().actuator.amplifier_bandwidth_hz,
         Some(2000.0)
     );
     // A model_error field overrides only itself: the inertia errors are the field's (20 % on
@@ -74,13 +75,13 @@ fn overrides_change_one_value_and_keep_the_profiles_others() {
     // stay.
     let ideal = Setup::from_file_as(&path, Some(0.01), Some(Profile::Ideal)).unwrap();
     let ratio = |f: fn(&patwin::control::NominalJoint) -> f64, j: usize| {
-        f(&s.nominal_joints[j]) / f(&ideal.nominal_joints[j])
+        f(&s.joint_params()[j].nominal) / f(&ideal.joint_params()[j].nominal)
     };
     assert!((ratio(|n| n.jn, 0) - 1.2).abs() < 1e-12);
     assert!((ratio(|n| n.jn, 1) - 1.0).abs() < 1e-12);
     assert!((ratio(|n| n.ktn, 0) - 1.02).abs() < 1e-12);
     assert!((ratio(|n| n.coulomb, 2) - 0.9).abs() < 1e-12);
-    assert_eq!(s.realism.mass_error, vec![0.05; 6]);
+    assert_eq!(s.realism().mass_error, vec![0.05; 6]);
 }
 
 #[test]
@@ -210,7 +211,7 @@ fn encoder_counts_can_be_set_in_the_realism_block() {
         "counts",
     );
     let s = Setup::from_file(&path, Some(0.01)).unwrap();
-    for (e, j) in s.twin.encoders().iter().zip(&s.description.joints) {
+    for (e, j) in s.twin().encoders().iter().zip(&s.description().joints) {
         let expected = std::f64::consts::TAU / (4096.0 * j.motor.gear_ratio);
         assert!((e.resolution - expected).abs() < 1e-15 * expected.max(1.0));
     }

@@ -142,7 +142,7 @@ fn scale_multiplies_every_number_and_null_removes_a_field() {
     assert_eq!(wave["period_s"], json!(1.8));
     // The case builds and its command has the period it was given.
     let setup = patwin_cli::sweep::runner::build_case(&s, &s.case(2)).unwrap();
-    let w = setup.scenario.commands.force_periodic["arc"][0];
+    let w = setup.scenario().commands.force_periodic["arc"][0];
     assert!((w.omega() - std::f64::consts::TAU / 1.8).abs() < 1e-12);
 }
 

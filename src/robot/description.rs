@@ -30,6 +30,16 @@ pub enum DescriptionError {
     },
 }
 
+/// A posture name the robot files do not define.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("unknown posture '{name}' (known: {})", known.join(", "))]
+pub struct UnknownPosture {
+    /// The name asked for.
+    pub name: String,
+    /// The postures the robot files define.
+    pub known: Vec<String>,
+}
+
 /// A collision or visual primitive, in its link's frame.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Geometry {
@@ -333,7 +343,7 @@ impl RobotDescription {
                     Isometry3::identity(),
                     &mut frames,
                 )
-                .map_err(|(e, r)| invalid(e, r))?;
+                .map_err(|e| e.in_file(&file))?;
             }
             match moving.len() {
                 0 => break,
@@ -425,8 +435,7 @@ impl RobotDescription {
             }
             let child = &urdf.links[link_index(&j.child.link).unwrap()];
             let link = link_description(child);
-            check_inertial(&link)
-                .map_err(|r| invalid(format!("link '{}' <inertial>", child.name), r))?;
+            check_inertial(&link).map_err(|e| e.in_file(&file))?;
             joints.push(JointDescription {
                 name: j.name.clone(),
                 origin: pose(&j.origin),
@@ -492,15 +501,13 @@ impl RobotDescription {
     }
 
     /// A named posture (rad), or an error listing the known names.
-    pub fn posture(&self, name: &str) -> Result<&[f64], String> {
+    pub fn posture(&self, name: &str) -> Result<&[f64], UnknownPosture> {
         self.postures
             .get(name)
             .map(|v| v.as_slice())
-            .ok_or_else(|| {
-                format!(
-                    "unknown posture '{name}' (known: {})",
-                    self.postures.keys().cloned().collect::<Vec<_>>().join(", ")
-                )
+            .ok_or_else(|| UnknownPosture {
+                name: name.to_string(),
+                known: self.postures.keys().cloned().collect(),
             })
     }
 }
@@ -582,20 +589,51 @@ fn link_description(l: &urdf_rs::Link) -> LinkDescription {
     }
 }
 
-fn check_inertial(link: &LinkDescription) -> Result<(), String> {
+/// A problem with one element of the URDF, before the file is named
+/// ([`ElementError::in_file`]).
+#[derive(Debug)]
+struct ElementError {
+    /// The element (`joint 'joint_1_s'`, `link 'link_2_l' <inertial>`).
+    element: String,
+    reason: String,
+}
+
+impl ElementError {
+    fn new(element: String, reason: impl Into<String>) -> Self {
+        Self {
+            element,
+            reason: reason.into(),
+        }
+    }
+
+    fn in_file(self, file: &Path) -> DescriptionError {
+        DescriptionError::Invalid {
+            file: file.to_path_buf(),
+            element: self.element,
+            reason: self.reason,
+        }
+    }
+}
+
+/// The `<inertial>` of a moving link: a positive mass and a physical inertia tensor.
+fn check_inertial(link: &LinkDescription) -> Result<(), ElementError> {
+    let problem =
+        |reason: String| ElementError::new(format!("link '{}' <inertial>", link.name), reason);
     if !(link.mass > 0.0) {
-        return Err(format!(
+        return Err(problem(format!(
             "mass {} kg: a moving link needs a positive mass (is <inertial> missing?)",
             link.mass
-        ));
+        )));
     }
     let eig = link.inertia.symmetric_eigenvalues();
     if eig.iter().any(|&e| !(e > 0.0)) {
-        return Err("inertia must be positive definite".into());
+        return Err(problem("inertia must be positive definite".into()));
     }
     let (a, b, c) = (eig[0], eig[1], eig[2]);
     if a + b < c * (1.0 - 1e-9) || b + c < a * (1.0 - 1e-9) || a + c < b * (1.0 - 1e-9) {
-        return Err("principal moments violate the triangle inequality".into());
+        return Err(problem(
+            "principal moments violate the triangle inequality".into(),
+        ));
     }
     Ok(())
 }
@@ -607,15 +645,14 @@ fn collect_frames(
     link: usize,
     parent: Isometry3<f64>,
     out: &mut Vec<FrameDescription>,
-) -> Result<(), (String, String)> {
+) -> Result<(), ElementError> {
     let origin = parent * pose(&j.origin);
     // Every link behind a fixed joint, at any depth, must be a mass-less frame.
     let child = urdf.links.iter().find(|l| l.name == j.child.link);
     if child.is_some_and(|c| c.inertial.mass.value != 0.0) {
-        return Err((
+        return Err(ElementError::new(
             format!("joint '{}'", j.name),
-            "a fixed joint may only carry a mass-less frame link (merge its mass into the parent)"
-                .into(),
+            "a fixed joint may only carry a mass-less frame link (merge its mass into the parent)",
         ));
     }
     out.push(FrameDescription {
@@ -625,9 +662,9 @@ fn collect_frames(
     });
     for k in urdf.joints.iter().filter(|k| k.parent.link == j.child.link) {
         if !matches!(k.joint_type, urdf_rs::JointType::Fixed) {
-            return Err((
+            return Err(ElementError::new(
                 format!("joint '{}'", k.name),
-                "a moving joint below a fixed frame is not supported".into(),
+                "a moving joint below a fixed frame is not supported",
             ));
         }
         collect_frames(urdf, k, link, origin, out)?;

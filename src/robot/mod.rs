@@ -3,5 +3,5 @@
 pub mod description;
 pub mod model;
 
-pub use description::{DescriptionError, RobotDescription};
-pub use model::{IkError, IkOptions, ModelError, NominalJoint, NominalLink, NominalModel};
+pub use description::{DescriptionError, RobotDescription, UnknownPosture};
+pub use model::{IkError, IkOptions, ModelError, ModelJoint, NominalLink, NominalModel};

@@ -46,7 +46,7 @@ pub struct NominalLink {
 
 /// One revolute joint (and its drive) as the controller believes it.
 #[derive(Debug, Clone, PartialEq)]
-pub struct NominalJoint {
+pub struct ModelJoint {
     /// URDF joint name.
     pub name: String,
     /// Pose of the joint frame (= child link frame at q = 0) in the parent link frame.
@@ -146,7 +146,7 @@ pub struct NominalModel {
     name: String,
     /// `links[0]` is the base (fixed), `links[i + 1]` is moved by `joints[i]`.
     links: Vec<NominalLink>,
-    joints: Vec<NominalJoint>,
+    joints: Vec<ModelJoint>,
     /// Pose of `tool0` in the frame of `links[tool_link]`.
     tool: Isometry3<f64>,
     tool_link: usize,
@@ -200,7 +200,7 @@ impl NominalModel {
         let joints = desc
             .joints
             .iter()
-            .map(|j| NominalJoint {
+            .map(|j| ModelJoint {
                 name: j.name.clone(),
                 origin: j.origin,
                 axis: j.axis,
@@ -241,7 +241,7 @@ impl NominalModel {
     }
 
     /// Joints in chain order.
-    pub fn joints(&self) -> &[NominalJoint] {
+    pub fn joints(&self) -> &[ModelJoint] {
         &self.joints
     }
 
@@ -251,7 +251,7 @@ impl NominalModel {
     }
 
     /// Mutable access to joint `j` (armature, friction, Ktn, ...).
-    pub fn joint_mut(&mut self, j: usize) -> &mut NominalJoint {
+    pub fn joint_mut(&mut self, j: usize) -> &mut ModelJoint {
         &mut self.joints[j]
     }
 

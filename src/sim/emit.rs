@@ -83,7 +83,7 @@ fn tick_time_ns(setup: &Setup) -> u64 {
 
 fn make_tick(setup: &Setup, stages: &Stages, with_poses: bool) -> Tick {
     let ticks = &stages.ticks;
-    let truth = stages.truth.as_ref().map(|t| t.signals()).unwrap_or(&[]);
+    let truth = stages.truth.signals();
     let cmds = setup.commands.last();
     let forces = &stages.forces;
     let st = setup.twin.state();

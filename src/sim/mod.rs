@@ -29,7 +29,7 @@ pub use objectives::{
 };
 pub use sink::{FileSink, ObserverSink, SinkError, SinkExtra, SinkReport, TickSink};
 pub use summary::{
-    Ending, Failure, FailureKind, JointSaturation, SafetySummary, Summary, TickCost,
+    Ending, Failure, FailureKind, JointSaturation, RunFailure, SafetySummary, Summary, TickCost,
 };
 pub use truth::{ErrorStats, EstimatorErrors, EstimatorGrader, TruthObserver};
 
@@ -83,7 +83,7 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
     let info = run_info(&setup, &st);
     for sink in &mut opts.sinks {
         if let Err(e) = sink.open(&info) {
-            ending = Ending::Failed(e.to_string());
+            ending = Ending::Failed(e.into());
             break;
         }
     }
@@ -114,7 +114,7 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
             if !opts.sinks.is_empty() {
                 let with_poses = k % tf_every == 0 || matches!(ending, Ending::Diverged(_));
                 if let Err(e) = emit::emit(&setup, &st, &mut opts.sinks, with_poses) {
-                    ending = Ending::Failed(e.to_string());
+                    ending = Ending::Failed(e.into());
                 }
             }
             if opts.measure {
@@ -152,7 +152,7 @@ pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
             Ok(SinkReport::Nothing) => {}
             Err(e) => {
                 if !matches!(ending, Ending::Failed(_)) {
-                    ending = Ending::Failed(e.to_string());
+                    ending = Ending::Failed(e.into());
                 }
             }
         }
@@ -204,7 +204,7 @@ fn finish(
     mut ending: Ending,
     steps: u64,
     wall_seconds: f64,
-    recording: Option<summary::RecordingSummary>,
+    recording: Option<summary::RecordingTotals>,
     tick_us: Option<TickCost>,
 ) -> Summary {
     let s = &setup.scenario;

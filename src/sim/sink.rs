@@ -10,7 +10,7 @@ use std::sync::Arc;
 
 use crate::record::tick::Tick;
 use crate::record::{RecordError, Recorder, RecorderConfig, RunInfo};
-use crate::sim::summary::RecordingSummary;
+use crate::sim::summary::RecordingTotals;
 
 /// The report of a sink that the simulation does not know (the live view's, a user's own): it
 /// goes into the summary under [`SinkExtra::key`], and a caller that knows its type gets it back
@@ -33,7 +33,7 @@ pub enum SinkReport {
     #[default]
     Nothing,
     /// A finished recording.
-    Recording(RecordingSummary),
+    Recording(RecordingTotals),
     /// Any other sink's report.
     Extra(Arc<dyn SinkExtra>),
 }
@@ -132,7 +132,7 @@ impl TickSink for FileSink {
             return Ok(SinkReport::Nothing);
         };
         let st = r.finish()?;
-        Ok(SinkReport::Recording(RecordingSummary {
+        Ok(SinkReport::Recording(RecordingTotals {
             path: st.path.display().to_string(),
             messages: st.messages,
             bytes: st.bytes,

@@ -11,7 +11,7 @@ use crate::scenario::Setup;
 use crate::sim::VELOCITY_MARGIN;
 use crate::sim::conditions::{ContactHistory, SaturationMonitor};
 use crate::sim::objectives::{self, Evaluator, EvaluatorSpec, Signals};
-use crate::sim::summary::Ending;
+use crate::sim::summary::{Ending, RunFailure};
 use crate::sim::truth::{EstimatorGrader, TruthObserver};
 
 /// The loop's state between ticks.
@@ -32,7 +32,8 @@ pub(super) struct Stages {
     estimates: Vec<Signals>,
     /// The objectives' grader, or why it could not be set up (the summary says so).
     pub evaluator: Result<Evaluator, crate::control::ControlError>,
-    pub truth: Option<TruthObserver>,
+    /// The truth's P/A parts (PASFs of the twin's true signals), graded beside the estimates.
+    pub truth: TruthObserver,
     pub estimator_grader: EstimatorGrader,
     pub saturated_ticks: Vec<u64>,
     /// Current saturation per graded window's span.
@@ -72,14 +73,15 @@ impl Stages {
             .collect();
         let controlled_names: Vec<String> =
             setup.controlled.iter().map(|&j| names[j].clone()).collect();
-        let pasf = &s.control.pasf;
+        // The controlled joints' PASF as their controllers were built with it (one for all).
+        let pasf = &setup.joint_params[setup.controlled[0]].pasf;
         let steady_from = s.steady_from();
         // The impedance each controlled joint's controller was built with (resolved gains).
         let imp: Vec<(f64, f64, f64)> = setup
             .controlled
             .iter()
             .map(|&j| {
-                let g = &setup.joint_gains[j];
+                let g = &setup.joint_params[j].gains;
                 (g.mv, g.dv, g.kv)
             })
             .collect();
@@ -143,7 +145,8 @@ impl Stages {
             tau_ext: vec![0.0; n],
             estimates: vec![Signals::default(); m],
             evaluator,
-            truth: TruthObserver::new(pasf, ts, m).ok(),
+            truth: TruthObserver::new(pasf, ts, m)
+                .expect("the controllers were built with these PASF parameters"),
             estimator_grader: EstimatorGrader::new(m, steady_from, &s.events_s),
             saturated_ticks: vec![0; n],
             saturation: SaturationMonitor::new(steady_from, setup.duration_s, &s.events_s, n, ts),
@@ -164,9 +167,9 @@ impl Stages {
             forces: ContactForces::default(),
             gravity_only: s.control.off.then(|| {
                 setup
-                    .nominal_joints
+                    .joint_params
                     .iter()
-                    .map(|j| 1.0 / (j.gear_ratio * j.ktn))
+                    .map(|p| 1.0 / (p.nominal.gear_ratio * p.nominal.ktn))
                     .collect()
             }),
         }
@@ -181,7 +184,7 @@ impl Stages {
         setup
             .commands
             .eval(t)
-            .map_err(|e| Ending::Failed(e.to_string()))?;
+            .map_err(|e| Ending::Failed(RunFailure::Commands(e)))?;
         let cmds = setup.commands.last();
         for j in 0..self.n {
             self.cmds_all[j] = Commands {
@@ -227,9 +230,7 @@ impl Stages {
             .environment
             .add_external_joint_torques(&setup.twin, &mut self.tau_ext);
         let st = setup.twin.state();
-        let Some(tr) = &mut self.truth else {
-            return;
-        };
+        let tr = &mut self.truth;
         let c = &setup.controlled;
         let signals = tr.observe(
             t,

@@ -20,7 +20,38 @@ pub enum Ending {
     /// Ctrl-C (SIGINT/SIGTERM).
     Interrupted,
     /// An error stopped the run (e.g. the recording failed).
-    Failed(String),
+    Failed(RunFailure),
+}
+
+/// The error that stopped a run ([`Ending::Failed`]), kept typed for a caller to match on; the
+/// summary's JSON carries its one-line message.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum RunFailure {
+    /// A sink failed: the recording (its file, and why), the live view, a user's own.
+    #[error(transparent)]
+    Sink(std::sync::Arc<crate::sim::SinkError>),
+    /// The scenario's commands could not be evaluated at the tick's time.
+    #[error(transparent)]
+    Commands(crate::scenario::CommandError),
+}
+
+impl From<crate::sim::SinkError> for RunFailure {
+    fn from(e: crate::sim::SinkError) -> Self {
+        Self::Sink(std::sync::Arc::new(e))
+    }
+}
+
+/// Two failures are the same when they say the same (a sink's error has no equality).
+impl PartialEq for RunFailure {
+    fn eq(&self, other: &Self) -> bool {
+        self.to_string() == other.to_string()
+    }
+}
+
+impl Serialize for RunFailure {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_str(self)
+    }
 }
 
 /// Why an experiment failed: a category a program can match on.
@@ -66,7 +97,7 @@ pub struct SafetySummary {
 
 /// The recording's totals.
 #[derive(Debug, Clone, Serialize)]
-pub struct RecordingSummary {
+pub struct RecordingTotals {
     pub path: String,
     pub messages: u64,
     pub bytes: u64,
@@ -134,7 +165,7 @@ pub struct Summary {
     pub failures: Vec<Failure>,
     /// What a user must know: saturated joints, missing objectives.
     pub warnings: Vec<String>,
-    pub recording: Option<RecordingSummary>,
+    pub recording: Option<RecordingTotals>,
     /// The reports of the sinks that `sim` does not know ([`crate::sim::SinkExtra`]: the
     /// live view's under `live`), each at the top level under its key.
     #[serde(flatten, serialize_with = "sink_map")]

@@ -37,6 +37,9 @@ pub mod params;
 pub mod state;
 pub mod wrench;
 
+#[cfg(test)]
+mod patch_tests;
+
 use nalgebra::{Isometry3, Point3, Vector3};
 use rapier3d_f64::prelude::*;
 
@@ -47,7 +50,7 @@ pub use flex::{FlexParams, FlexibleJoint};
 pub use forces::BodyWrenches;
 pub use friction::DryFriction;
 pub use motor::Motor;
-pub use params::{DEFAULT_TS, JointParams, TwinParams};
+pub use params::{DEFAULT_TS, TwinJointParams, TwinParams};
 
 use crate::robot::description::RobotDescription;
 
@@ -233,7 +236,7 @@ impl Twin {
         let friction: Vec<DryFriction> = params
             .joints
             .iter()
-            .map(JointParams::dry_friction)
+            .map(TwinJointParams::dry_friction)
             .collect();
         let stribeck = (0..n).filter(|&i| friction[i].has_static_peak()).collect();
         let flex = params
@@ -492,11 +495,30 @@ impl Twin {
         &self.world
     }
 
-    /// The physics world, mutably, for the environment to add its bodies. Not for forces: the
+    /// The physics world, mutably, for the crate's environment to set up its bodies and the
+    /// contact parameters. Not public: a caller could remove the arm's multibody, which every
+    /// step relies on; a user's body goes in with [`Twin::insert_body`]. Not for forces: the
     /// twin owns the forces on the bodies (add wrenches with [`Twin::add_force_at_point`],
     /// [`Twin::add_force`], [`Twin::add_torque`] or [`Twin::world_and_wrenches`]).
-    pub fn world_mut(&mut self) -> &mut PhysicsWorld {
+    pub(crate) fn world_mut(&mut self) -> &mut PhysicsWorld {
         &mut self.world
+    }
+
+    /// Adds a body of the surroundings (an obstacle, a fixture, a probe) with its colliders
+    /// attached, and returns its handle and its colliders' handles, in order. The arm meets it
+    /// through the colliders' collision groups (the default: everything; see
+    /// [`crate::contact::groups`]). Forces on it go through [`Twin::add_force`].
+    pub fn insert_body(
+        &mut self,
+        body: impl Into<RigidBody>,
+        colliders: impl IntoIterator<Item = Collider>,
+    ) -> (RigidBodyHandle, Vec<ColliderHandle>) {
+        let handle = self.world.insert_body(body);
+        let colliders = colliders
+            .into_iter()
+            .map(|c| self.world.insert_collider(c, Some(handle)))
+            .collect();
+        (handle, colliders)
     }
 
     /// Protective stop: currents to zero from now on and the holding brakes on. A brake is

@@ -12,7 +12,7 @@ use crate::twin::motor::Motor;
 
 /// True parameters of one joint.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointParams {
+pub struct TwinJointParams {
     pub motor: Motor,
     /// Reflected rotor inertia Gr²·J_rotor (kg m²), added to the joint's diagonal inertia.
     pub armature: f64,
@@ -21,7 +21,7 @@ pub struct JointParams {
     /// Coulomb (dry) friction Fc (N m): what friction resists with while sliding.
     pub coulomb_friction: f64,
     /// Breakaway torque Fs ≥ Fc (N m): what dry friction resists with at rest (the static
-    /// peak; ignored unless `stribeck_velocity` > 0, see [`JointParams::dry_friction`]).
+    /// peak; ignored unless `stribeck_velocity` > 0, see [`TwinJointParams::dry_friction`]).
     pub breakaway_friction: f64,
     /// Stribeck velocity vs (rad/s) over which the static peak fades to Fc.
     pub stribeck_velocity: f64,
@@ -33,7 +33,7 @@ pub struct JointParams {
     pub flex: Option<FlexParams>,
 }
 
-impl JointParams {
+impl TwinJointParams {
     /// The joint's dry friction: a static peak only with a Stribeck velocity above 0 and a
     /// breakaway torque above Coulomb, plain Coulomb friction otherwise (so that setting
     /// `coulomb_friction` alone, e.g. to 0, is what it says).
@@ -62,7 +62,7 @@ pub struct TwinParams {
     pub gravity_z: f64,
     /// Delay and amplifier between the controller's current and the motor (every joint).
     pub actuator: ActuatorParams,
-    pub joints: Vec<JointParams>,
+    pub joints: Vec<TwinJointParams>,
 }
 
 /// The paper's sampling period (s).
@@ -79,7 +79,7 @@ impl TwinParams {
             joints: desc
                 .joints
                 .iter()
-                .map(|j| JointParams {
+                .map(|j| TwinJointParams {
                     motor: Motor::from_data(&j.motor),
                     armature: j.motor.armature(),
                     viscous_friction: j.viscous_friction,

@@ -419,19 +419,19 @@ fn loop_params(args: &LoopArgs) -> anyhow::Result<(ControlType, SensitivityParam
     let mut delay_ticks = 0usize;
     if let Some(path) = &args.scenario {
         let setup = patwin::scenario::Setup::from_file_as(path, Some(0.01), args.realism)?;
-        let s = &setup.scenario;
+        let s = &setup.scenario();
         let joint = args.joint;
-        let j = *setup.controlled.get(joint).ok_or_else(|| {
+        let j = *setup.controlled().get(joint).ok_or_else(|| {
             anyhow::anyhow!(
                 "{}: --joint {joint}: the scenario controls {} joints",
                 path.display(),
-                setup.controlled.len()
+                setup.controlled().len()
             )
         })?;
         // The controller's beliefs as the run builds them (the profile's inertia and
         // torque-constant errors included), not the raw gains.
-        let nominal = &setup.nominal_joints[j];
-        let gains = &setup.joint_gains[j];
+        let nominal = &setup.joint_params()[j].nominal;
+        let gains = &setup.joint_params()[j].gains;
         p.mn = nominal.jn;
         p.g = gains.g_dob;
         p.ki = gains.ki;
@@ -446,8 +446,8 @@ fn loop_params(args: &LoopArgs) -> anyhow::Result<(ControlType, SensitivityParam
         p.rho = s.control.pasf.rho;
         p.period = s.control.pasf.period;
         p.ktn = nominal.ktn;
-        if let (Some(w), Some(wall)) = (&s.wall, setup.environment.wall())
-            && w.joint == setup.description.joints[j].name
+        if let (Some(w), Some(wall)) = (&s.wall, setup.environment().wall())
+            && w.joint == setup.description().joints[j].name
         {
             let (k, d) = wall.joint_impedance();
             p.k = k;
@@ -455,8 +455,8 @@ fn loop_params(args: &LoopArgs) -> anyhow::Result<(ControlType, SensitivityParam
         }
         p.ts = s.ts_s;
         p.g_pd = gains.g_pd;
-        p.amplifier_hz = setup.realism.amplifier_bandwidth_hz.unwrap_or(0.0);
-        delay_ticks = setup.realism.delay_ticks;
+        p.amplifier_hz = setup.realism().amplifier_bandwidth_hz.unwrap_or(0.0);
+        delay_ticks = setup.realism().delay_ticks;
         scenario_type = Some(s.control.control_type);
     } else if args.realism.is_some() {
         anyhow::bail!("--realism: needs --scenario");

@@ -38,18 +38,18 @@ pub fn run(args: CheckArgs) -> anyhow::Result<i32> {
         }
         match Setup::check_file(path) {
             Ok(s) => {
-                for w in s.scenario.warnings() {
+                for w in s.scenario().warnings() {
                     eprintln!("warning: {}: {w}", path.display());
                 }
-                for w in s.description.warnings() {
+                for w in s.description().warnings() {
                     eprintln!("warning: {}: robot: {w}", path.display());
                 }
                 println!(
                     "ok: {} ({}, {} s, {} profile)",
                     path.display(),
-                    s.scenario.control.control_type,
-                    s.duration_s,
-                    s.realism.profile
+                    s.scenario().control.control_type,
+                    s.duration_s(),
+                    s.realism().profile
                 )
             }
             Err(all) => {

@@ -118,11 +118,11 @@ pub fn run(args: ImpactArgs) -> anyhow::Result<i32> {
         .unwrap_or_default();
     let setup = Setup::build(scenario, file, args.duration)?;
     if let Some(out) = &args.out {
-        super::run::check_space(out, (setup.duration_s / setup.scenario.ts_s).round())?;
+        super::run::check_space(out, (setup.duration_s() / setup.scenario().ts_s).round())?;
     }
-    let name = setup.scenario.name.clone();
+    let name = setup.scenario().name.clone();
     let moving = setup
-        .scenario
+        .scenario()
         .operator
         .as_ref()
         .and_then(|o| o.touch.as_ref())
@@ -131,10 +131,10 @@ pub fn run(args: ImpactArgs) -> anyhow::Result<i32> {
             (true, Mover::BodyRegion) => "body region (free)",
             (false, _) => "body region (held by the person's arm)",
         });
-    let controller = if setup.scenario.control.off {
+    let controller = if setup.scenario().control.off {
         "off (gravity compensation only)".to_string()
     } else {
-        format!("{:?} holding", setup.scenario.control.control_type).to_lowercase()
+        format!("{:?} holding", setup.scenario().control.control_type).to_lowercase()
     };
     let opts = RunOptions {
         interrupt: Some(super::run::interrupt_flag()),

@@ -252,7 +252,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
         let info = std::collections::HashMap::from([
             (
                 "scenario".to_string(),
-                serde_json::to_string(&setup.scenario).unwrap_or_default(),
+                serde_json::to_string(&setup.scenario()).unwrap_or_default(),
             ),
             ("patwin".to_string(), env!("CARGO_PKG_VERSION").to_string()),
         ]);
@@ -267,13 +267,13 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
         None
     };
     if !args.quiet {
-        for w in setup.scenario.warnings() {
+        for w in setup.scenario().warnings() {
             eprintln!("warning: {}: {w}", args.scenario.display());
         }
         // `run --duration` cuts the run (`verify` and `sweep` move the events earlier
         // instead): say which of the scenario's events the cut leaves out.
-        let end = setup.duration_s;
-        for (k, e) in setup.scenario.events_s.iter().enumerate() {
+        let end = setup.duration_s();
+        for (k, e) in setup.scenario().events_s.iter().enumerate() {
             if e[0] >= end {
                 eprintln!(
                     "warning: --duration {end} s ends before events_s[{k}] ({}-{} s): the run \
@@ -289,20 +289,20 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
             }
         }
         if let Some(d) = args.duration
-            && d > setup.scenario.duration_s
+            && d > setup.scenario().duration_s
         {
             eprintln!(
                 "warning: --duration {d} s runs past the scenario's duration_s {} s: its \
                  commands go on as written (periodic parts repeat, windowed parts follow their \
                  windows) and the steady objective window runs to the end",
-                setup.scenario.duration_s
+                setup.scenario().duration_s
             );
         }
     }
     let out = args
         .out
         .clone()
-        .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}.mcap", setup.scenario.name)));
+        .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}.mcap", setup.scenario().name)));
     if !args.no_record && args.out.is_none() && out.is_dir() {
         anyhow::bail!(
             "{}: is a directory, not a recording (give --out)",
@@ -310,9 +310,9 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
         );
     }
     if !args.no_record {
-        check_space(&out, (setup.duration_s / setup.scenario.ts_s).round())?;
+        check_space(&out, (setup.duration_s() / setup.scenario().ts_s).round())?;
     }
-    let duration = setup.duration_s;
+    let duration = setup.duration_s();
     let show_progress = !args.quiet && !args.json && std::io::stderr().is_terminal();
     let bar = show_progress.then(|| {
         let bar = indicatif::ProgressBar::new((duration * 1000.0).round() as u64);
@@ -338,7 +338,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
         ..RunOptions::default()
     };
     if let Some(server) = &live {
-        let ts = setup.scenario.ts_s;
+        let ts = setup.scenario().ts_s;
         opts = opts.with_sink(server.sink(
             &crate::live::LiveOptions {
                 pace: args.pace,

@@ -118,7 +118,7 @@ impl Row {
                 }),
             ),
             Ending::Diverged(r) => (CaseEnding::Diverged, Some(r.clone())),
-            Ending::Failed(r) => (CaseEnding::Failed, Some(r.clone())),
+            Ending::Failed(r) => (CaseEnding::Failed, Some(r.to_string())),
             Ending::Interrupted => return None,
         };
         let objectives = s

@@ -1,0 +1,290 @@
+//! The custom per-tick messages (`/joints`, `/pa` and `/truth`, `/command`, `/task`,
+//! `/contact`), derived with `foxglove::Encode`, and each field's unit and meaning.
+
+use foxglove::Encode;
+
+use super::wire::Packed;
+
+/// Units and meaning of each field of a custom message, in declaration order: written into the
+/// schema as the fields' comments (`SourceCodeInfo`), so a reader of the file sees them, and
+/// quoted by the README's topic table. Each text starts with the unit (`-` for none).
+pub trait FieldDocs {
+    const FIELDS: &'static [(&'static str, &'static str)];
+}
+
+/// `/joints`: per joint of the arm, URDF joint order.
+#[derive(Debug, Clone, Default, PartialEq, Encode)]
+pub struct Joints {
+    pub name: Vec<String>,
+    pub position: Packed,
+    pub velocity: Packed,
+    pub velocity_measured: Packed,
+    pub torque: Packed,
+    pub current: Packed,
+}
+
+impl FieldDocs for Joints {
+    const FIELDS: &'static [(&'static str, &'static str)] = &[
+        ("name", "-; joint names, URDF joint order"),
+        ("position", "rad; true joint angles"),
+        ("velocity", "rad/s; true joint velocities"),
+        (
+            "velocity_measured",
+            "rad/s; the velocities the controllers measured (pseudo-derivative of the encoder)",
+        ),
+        ("torque", "N m; motor torque at the link, Gr Kt I"),
+        ("current", "A; applied (saturated) motor current"),
+    ];
+}
+
+/// `/pa` (and `/truth`): periodic/aperiodic split per controlled joint, in joint space and in
+/// the scenario's task units.
+#[derive(Debug, Clone, Default, PartialEq, Encode)]
+pub struct Pa {
+    pub joint: Vec<String>,
+    pub position: Packed,
+    pub position_periodic: Packed,
+    pub position_aperiodic: Packed,
+    pub velocity: Packed,
+    pub velocity_periodic: Packed,
+    pub velocity_aperiodic: Packed,
+    pub force: Packed,
+    pub force_periodic: Packed,
+    pub force_aperiodic: Packed,
+    pub task_axis: Vec<String>,
+    pub task_position: Packed,
+    pub task_position_periodic: Packed,
+    pub task_position_aperiodic: Packed,
+    pub task_velocity: Packed,
+    pub task_velocity_periodic: Packed,
+    pub task_velocity_aperiodic: Packed,
+    pub task_force: Packed,
+    pub task_force_periodic: Packed,
+    pub task_force_aperiodic: Packed,
+}
+
+impl FieldDocs for Pa {
+    const FIELDS: &'static [(&'static str, &'static str)] = &[
+        ("joint", "-; the controlled joints' names"),
+        ("position", "rad; joint angle (/pa: encoder; /truth: true)"),
+        ("position_periodic", "rad; periodic part (PASF)"),
+        ("position_aperiodic", "rad; aperiodic part (PASF)"),
+        (
+            "velocity",
+            "rad/s; joint velocity (/pa: measured; /truth: true)",
+        ),
+        ("velocity_periodic", "rad/s; periodic part"),
+        ("velocity_aperiodic", "rad/s; aperiodic part"),
+        (
+            "force",
+            "N m; reaction torque (/pa: RTOB estimate; /truth: the engine's contact forces through J^T)",
+        ),
+        ("force_periodic", "N m; periodic part"),
+        ("force_aperiodic", "N m; aperiodic part"),
+        (
+            "task_axis",
+            "-; the scenario's task axes: [arc] or [x, y, z]; empty when it commands in joint units",
+        ),
+        (
+            "task_position",
+            "mm; displacement from the initial posture along each task axis",
+        ),
+        ("task_position_periodic", "mm; periodic part"),
+        ("task_position_aperiodic", "mm; aperiodic part"),
+        ("task_velocity", "mm/s; velocity along each task axis"),
+        ("task_velocity_periodic", "mm/s; periodic part"),
+        ("task_velocity_aperiodic", "mm/s; aperiodic part"),
+        ("task_force", "N; force along each task axis"),
+        ("task_force_periodic", "N; periodic part"),
+        ("task_force_aperiodic", "N; aperiodic part"),
+    ];
+}
+
+/// `/command`: commands per controlled joint (joint space) and per task axis (task units).
+#[derive(Debug, Clone, Default, PartialEq, Encode)]
+pub struct Command {
+    pub mode: &'static str,
+    pub position_periodic: Packed,
+    pub position_aperiodic: Packed,
+    pub velocity_periodic: Packed,
+    pub velocity_aperiodic: Packed,
+    pub force_periodic: Packed,
+    pub force_aperiodic: Packed,
+    pub rho: f64,
+    pub joint: Vec<String>,
+    pub task_axis: Vec<String>,
+    pub task_position_periodic: Packed,
+    pub task_position_aperiodic: Packed,
+    pub task_velocity_periodic: Packed,
+    pub task_velocity_aperiodic: Packed,
+    pub task_force_periodic: Packed,
+    pub task_force_aperiodic: Packed,
+}
+
+impl FieldDocs for Command {
+    const FIELDS: &'static [(&'static str, &'static str)] = &[
+        (
+            "mode",
+            "-; the control in use: the start-up control (e.g. position), then the scenario's",
+        ),
+        (
+            "position_periodic",
+            "rad; periodic position command (absolute angle)",
+        ),
+        ("position_aperiodic", "rad; aperiodic position command"),
+        ("velocity_periodic", "rad/s; periodic velocity command"),
+        ("velocity_aperiodic", "rad/s; aperiodic velocity command"),
+        (
+            "force_periodic",
+            "N m; periodic force command (with the wall's preload)",
+        ),
+        ("force_aperiodic", "N m; aperiodic force command"),
+        ("rho", "rad/s; separation frequency of the PASF in use"),
+        ("joint", "-; the controlled joints' names"),
+        (
+            "task_axis",
+            "-; the scenario's task axes: [arc] or [x, y, z]; empty when it commands in joint units",
+        ),
+        (
+            "task_position_periodic",
+            "mm; periodic displacement command from the initial posture",
+        ),
+        (
+            "task_position_aperiodic",
+            "mm; aperiodic displacement command",
+        ),
+        ("task_velocity_periodic", "mm/s; periodic velocity command"),
+        (
+            "task_velocity_aperiodic",
+            "mm/s; aperiodic velocity command",
+        ),
+        (
+            "task_force_periodic",
+            "N; periodic force command (with the wall's preload)",
+        ),
+        ("task_force_aperiodic", "N; aperiodic force command"),
+    ];
+}
+
+/// `/task`: the tool position.
+#[derive(Debug, Clone, Default, PartialEq, Encode)]
+pub struct Task {
+    pub tool_position: [f64; 3],
+    pub tool_position_command: [f64; 3],
+    pub frame_id: &'static str,
+    pub tool_displacement: [f64; 3],
+    pub tool_displacement_command: [f64; 3],
+}
+
+impl FieldDocs for Task {
+    const FIELDS: &'static [(&'static str, &'static str)] = &[
+        (
+            "tool_position",
+            "m; true tool0 position (x, y, z) in frame_id",
+        ),
+        (
+            "tool_position_command",
+            "m; commanded tool0 position (the forward kinematics of the commanded angles)",
+        ),
+        ("frame_id", "-; the frame of the positions (world)"),
+        (
+            "tool_displacement",
+            "mm; true tool0 displacement from its position at the start",
+        ),
+        (
+            "tool_displacement_command",
+            "mm; commanded displacement from the commanded position at the start",
+        ),
+    ];
+}
+
+/// `/contact`: ground-truth contact forces, where they act, and the safety monitor's state.
+/// `*_point` is the centre of the contact (m, world; NaN without contact), `*_link` the URDF
+/// link that carried most of it (`tool0` for the probe; empty without contact).
+#[derive(Debug, Clone, Default, PartialEq, Encode)]
+pub struct Contact {
+    pub wall_force: f64,
+    pub operator_force: f64,
+    pub protective_stop: bool,
+    pub wall_point: [f64; 3],
+    pub wall_link: String,
+    pub operator_point: [f64; 3],
+    pub operator_link: String,
+    pub wall_force_vector: [f64; 3],
+    pub operator_force_vector: [f64; 3],
+    pub wall_force_sensed: f64,
+    pub operator_force_sensed: f64,
+    pub contact_body: Vec<String>,
+    pub contact_link: Vec<String>,
+    pub contact_point: Packed,
+    pub contact_normal: Packed,
+    pub contact_force: Packed,
+    pub contact_depth: Packed,
+}
+
+impl FieldDocs for Contact {
+    const FIELDS: &'static [(&'static str, &'static str)] = &[
+        (
+            "wall_force",
+            "N; normal contact force between the wall and the arm (physics engine, >= 0)",
+        ),
+        (
+            "operator_force",
+            "N; force between the operator's hand and the arm (physics engine, >= 0)",
+        ),
+        (
+            "protective_stop",
+            "-; true once the safety monitor has stopped the arm",
+        ),
+        (
+            "wall_point",
+            "m; centre of the wall's contact, world (NaN without contact)",
+        ),
+        (
+            "wall_link",
+            "-; URDF link that carried most of the wall's force",
+        ),
+        (
+            "operator_point",
+            "m; centre of the operator's contact, world (NaN without contact)",
+        ),
+        (
+            "operator_link",
+            "-; URDF link that carried most of the operator's force",
+        ),
+        (
+            "wall_force_vector",
+            "N; the wall's net force on the arm, world (x, y, z)",
+        ),
+        (
+            "operator_force_vector",
+            "N; the operator's net force on the arm, world (x, y, z)",
+        ),
+        (
+            "wall_force_sensed",
+            "N; wall_force through the safety monitor's 500 Hz force sensor",
+        ),
+        (
+            "operator_force_sensed",
+            "N; operator_force through the safety monitor's 500 Hz force sensor",
+        ),
+        (
+            "contact_body",
+            "-; per contact slot (4): the environment's body (wall, operator; empty: none)",
+        ),
+        ("contact_link", "-; per contact: the URDF link it is on"),
+        (
+            "contact_point",
+            "m; per contact: where its force acts, world (x, y, z per contact)",
+        ),
+        (
+            "contact_normal",
+            "-; per contact: unit normal from the body into the arm, world (x, y, z per contact)",
+        ),
+        (
+            "contact_force",
+            "N; per contact: its force on the arm, normal and friction, world (x, y, z per contact)",
+        ),
+        ("contact_depth", "m; per contact: penetration depth"),
+    ];
+}

@@ -30,13 +30,18 @@ impl std::fmt::Display for Profile {
     }
 }
 
+/// A name that is not a realism profile.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("'{0}' is not a realism profile (ideal, realistic)")]
+pub struct UnknownProfile(pub String);
+
 impl std::str::FromStr for Profile {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = UnknownProfile;
+    fn from_str(s: &str) -> Result<Self, UnknownProfile> {
         match s {
             "ideal" => Ok(Profile::Ideal),
             "realistic" => Ok(Profile::Realistic),
-            _ => Err(format!("'{s}' is not a realism profile (ideal, realistic)")),
+            _ => Err(UnknownProfile(s.to_string())),
         }
     }
 }
@@ -67,12 +72,15 @@ pub enum PerJoint {
 }
 
 impl PerJoint {
-    /// The values for `n` joints, or why not.
-    fn values(&self, n: usize) -> Result<Vec<f64>, String> {
+    /// The values for `n` joints, or why not (the field at `path`).
+    fn values(&self, n: usize, path: String) -> Result<Vec<f64>, crate::field::FieldError> {
         match self {
             PerJoint::All(x) => Ok(vec![*x; n]),
             PerJoint::Each(v) if v.len() == n => Ok(v.clone()),
-            PerJoint::Each(v) => Err(format!("{} values for {n} joints", v.len())),
+            PerJoint::Each(v) => Err(crate::field::FieldError::new(
+                path,
+                format!("{} values for {n} joints", v.len()),
+            )),
         }
     }
 }
@@ -296,9 +304,7 @@ impl RealismSpec {
         let me = self.model_error.as_ref().unwrap_or(&empty);
         let errors = |name: &str, x: &Option<PerJoint>, realistic: f64| {
             let v = match x {
-                Some(p) => p
-                    .values(n)
-                    .map_err(|r| field(&format!("model_error.{name}"), r))?,
+                Some(p) => p.values(n, format!("realism.model_error.{name}"))?,
                 // A field overrides only itself: the profile's other errors stay.
                 None if real => vec![realistic; n],
                 None => vec![0.0; n],

@@ -4,6 +4,35 @@
 
 use serde_json::Value;
 
+/// What is wrong with a field path, or with setting it in a scenario.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum PathError {
+    /// No text at all.
+    #[error("the path is empty")]
+    Empty,
+    /// A key with characters other than letters, digits and `_`.
+    #[error("`{part}` in `{text}`: a key is letters, digits and _ (then [index]es)")]
+    BadKey { part: String, text: String },
+    /// An index not written `[0]`.
+    #[error("`{part}` in `{text}`: an index is written [0]")]
+    BadBracket { part: String, text: String },
+    /// An index that is not a whole number.
+    #[error("`{part}` in `{text}`: an index is a whole number")]
+    BadIndex { part: String, text: String },
+    /// A key below a value that is not an object.
+    #[error("{parent} is not an object: it has no field `{key}`")]
+    NotAnObject { parent: String, key: String },
+    /// An index into a list the scenario does not have.
+    #[error("{at} is absent from the scenario: an index needs its list")]
+    NoList { at: String },
+    /// An index into a value that is not a list.
+    #[error("{at} is not a list: it has no [{index}]")]
+    NotAList { at: String, index: usize },
+    /// An index past the end of the scenario's list.
+    #[error("{at} is past the end of the scenario's list ({len} value{})", if *len == 1 { "" } else { "s" })]
+    PastTheEnd { at: String, len: usize },
+}
+
 /// One step of a [`FieldPath`].
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Segment {
@@ -26,30 +55,34 @@ impl std::fmt::Display for FieldPath {
 
 impl FieldPath {
     /// Parses `text`; the error says what is wrong with it.
-    pub fn parse(text: &str) -> Result<FieldPath, String> {
+    pub fn parse(text: &str) -> Result<FieldPath, PathError> {
         let mut segments = Vec::new();
         if text.trim().is_empty() {
-            return Err("the path is empty".into());
+            return Err(PathError::Empty);
         }
+        let at = |part: &str| (part.to_string(), text.to_string());
         for part in text.split('.') {
             let (key, mut rest) = match part.find('[') {
                 Some(i) => (&part[..i], &part[i..]),
                 None => (part, ""),
             };
             if key.is_empty() || !key.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
-                return Err(format!(
-                    "`{part}` in `{text}`: a key is letters, digits and _ (then [index]es)"
-                ));
+                let (part, text) = at(part);
+                return Err(PathError::BadKey { part, text });
             }
             segments.push(Segment::Key(key.to_string()));
             while !rest.is_empty() {
                 let close = rest
                     .find(']')
                     .filter(|_| rest.starts_with('['))
-                    .ok_or_else(|| format!("`{part}` in `{text}`: an index is written [0]"))?;
-                let index: usize = rest[1..close]
-                    .parse()
-                    .map_err(|_| format!("`{part}` in `{text}`: an index is a whole number"))?;
+                    .ok_or_else(|| {
+                        let (part, text) = at(part);
+                        PathError::BadBracket { part, text }
+                    })?;
+                let index: usize = rest[1..close].parse().map_err(|_| {
+                    let (part, text) = at(part);
+                    PathError::BadIndex { part, text }
+                })?;
                 segments.push(Segment::Index(index));
                 rest = &rest[close + 1..];
             }
@@ -87,7 +120,7 @@ impl FieldPath {
     /// absent (`realism.model_error` in a scenario that names only a profile). Lists are never
     /// created or extended: an index must be within the list the scenario has. `null` removes
     /// an object's field (the scenario's default applies).
-    pub fn set(&self, root: &mut Value, value: Value) -> Result<(), String> {
+    pub fn set(&self, root: &mut Value, value: Value) -> Result<(), PathError> {
         if value.is_null()
             && let Some((Segment::Key(k), init)) = self.segments.split_last()
         {
@@ -111,33 +144,28 @@ impl FieldPath {
                         walked.push('.');
                     }
                     walked.push_str(k);
-                    let obj = at.as_object_mut().ok_or_else(|| {
-                        format!(
-                            "{} is not an object: it has no field `{k}`",
-                            parent(&walked)
-                        )
+                    let obj = at.as_object_mut().ok_or_else(|| PathError::NotAnObject {
+                        parent: parent(&walked),
+                        key: k.clone(),
                     })?;
                     if !obj.contains_key(k) {
                         if !last && !next_is_key {
-                            return Err(format!(
-                                "{walked} is absent from the scenario: an index needs its list"
-                            ));
+                            return Err(PathError::NoList { at: walked });
                         }
                         obj.insert(k.clone(), Value::Object(Default::default()));
                     }
                     obj.get_mut(k).expect("inserted above")
                 }
                 Segment::Index(i) => {
-                    let list = at
-                        .as_array_mut()
-                        .ok_or_else(|| format!("{walked} is not a list: it has no [{i}]"))?;
+                    let list = at.as_array_mut().ok_or_else(|| PathError::NotAList {
+                        at: walked.clone(),
+                        index: *i,
+                    })?;
                     let len = list.len();
                     walked.push_str(&format!("[{i}]"));
-                    list.get_mut(*i).ok_or_else(|| {
-                        format!(
-                            "{walked} is past the end of the scenario's list ({len} value{})",
-                            if len == 1 { "" } else { "s" }
-                        )
+                    list.get_mut(*i).ok_or_else(|| PathError::PastTheEnd {
+                        at: walked.clone(),
+                        len,
                     })?
                 }
             };
@@ -192,20 +220,35 @@ mod tests {
             .unwrap()
             .set(&mut v, json!(1.0))
             .unwrap_err();
-        assert!(
-            err.contains("past the end") && err.contains("1 value"),
-            "{err}"
+        assert_eq!(
+            err,
+            PathError::PastTheEnd {
+                at: "control.gains.kf[1]".into(),
+                len: 1
+            }
+        );
+        assert_eq!(
+            err.to_string(),
+            "control.gains.kf[1] is past the end of the scenario's list (1 value)"
         );
         let err = FieldPath::parse("control.gains.kv[0]")
             .unwrap()
             .set(&mut v, json!(1.0))
             .unwrap_err();
-        assert!(err.contains("absent"), "{err}");
+        assert_eq!(
+            err,
+            PathError::NoList {
+                at: "control.gains.kv".into()
+            }
+        );
         let err = FieldPath::parse("realism.profile.x")
             .unwrap()
             .set(&mut v, json!(1.0))
             .unwrap_err();
-        assert!(err.contains("realism.profile is not an object"), "{err}");
+        assert_eq!(
+            err.to_string(),
+            "realism.profile is not an object: it has no field `x`"
+        );
         FieldPath::parse("control.gains.kf")
             .unwrap()
             .set(&mut v, Value::Null)

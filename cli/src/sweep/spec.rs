@@ -25,7 +25,7 @@ use rand_distr::Distribution;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use super::path::FieldPath;
+use super::path::{FieldPath, PathError};
 
 /// A problem with a sweep file: one line naming the file and the field.
 #[derive(Debug, Clone, thiserror::Error)]
@@ -273,9 +273,9 @@ impl Sweep {
         }
         for (path, value) in &spec.set {
             let field = format!("set.{path}");
-            let p = FieldPath::parse(path).map_err(|r| err(&field, r))?;
+            let p = FieldPath::parse(path).map_err(|r| err(&field, r.to_string()))?;
             p.set(&mut base, value.clone())
-                .map_err(|r| err(&field, r))?;
+                .map_err(|r| err(&field, r.to_string()))?;
         }
         let sweep_probe = |v: &Value| -> Result<(), String> {
             patwin::scenario::parse(&scenario_path, &v.to_string())
@@ -303,7 +303,7 @@ impl Sweep {
                     format!("axes[{i}].{f}")
                 }
             };
-            let path = FieldPath::parse(&a.path).map_err(|r| err(&at("path"), r))?;
+            let path = FieldPath::parse(&a.path).map_err(|r| err(&at("path"), r.to_string()))?;
             if axes.iter().any(|x: &Axis| x.path == path) {
                 return Err(err(&at("path"), format!("{path} is already an axis")));
             }
@@ -367,7 +367,8 @@ impl Sweep {
             };
             for (k, v) in probes.iter().enumerate() {
                 let mut s = base.clone();
-                axis.apply(&mut s, v).map_err(|r| err(&at("path"), r))?;
+                axis.apply(&mut s, v)
+                    .map_err(|r| err(&at("path"), r.to_string()))?;
                 sweep_probe(&s).map_err(|r| {
                     // An unknown field is the path's fault, whatever the value.
                     let f = if r.contains("unknown field") {
@@ -503,13 +504,8 @@ impl Sweep {
     pub fn scenario_json(&self, case: &Case) -> Result<Value, patwin::field::FieldError> {
         let mut s = self.base.clone();
         for ((_, v), axis) in case.params.iter().zip(&self.axes) {
-            axis.apply(&mut s, v).map_err(|reason| {
-                let path = axis.path.to_string();
-                let reason = reason
-                    .strip_prefix(&format!("{path}: "))
-                    .map_or(reason.clone(), str::to_string);
-                patwin::field::FieldError::new(path, reason)
-            })?;
+            axis.apply(&mut s, v)
+                .map_err(|e| patwin::field::FieldError::new(axis.path.to_string(), e.reason()))?;
         }
         Ok(s)
     }
@@ -528,21 +524,51 @@ impl Sweep {
 
 impl Axis {
     /// Sets (or scales) this axis' field in a scenario's JSON to `v`.
-    pub fn apply(&self, scenario: &mut Value, v: &Value) -> Result<(), String> {
+    pub fn apply(&self, scenario: &mut Value, v: &Value) -> Result<(), AxisError> {
         if !self.scale {
-            return self.path.set(scenario, v.clone());
+            return Ok(self.path.set(scenario, v.clone())?);
         }
-        let factor = v
-            .as_f64()
-            .ok_or_else(|| format!("a scale factor is a number, not {v}"))?;
+        let factor = v.as_f64().ok_or_else(|| AxisError::NotAFactor(v.clone()))?;
         let base = self
             .path
             .get(scenario)
-            .ok_or_else(|| format!("{}: no value in the scenario to scale", self.path))?;
-        let scaled = scale(base, factor)
-            .ok_or_else(|| format!("{}: {base} is not a number or a list of numbers", self.path))?;
-        self.path.set(scenario, scaled)
+            .ok_or_else(|| AxisError::NothingToScale(self.path.clone()))?;
+        let scaled = scale(base, factor).ok_or_else(|| AxisError::NotNumbers {
+            path: self.path.clone(),
+            value: base.clone(),
+        })?;
+        Ok(self.path.set(scenario, scaled)?)
     }
+}
+
+impl AxisError {
+    /// The reason without the field's path (for a [`patwin::field::FieldError`] that carries it).
+    pub fn reason(&self) -> String {
+        match self {
+            Self::NothingToScale(_) => "no value in the scenario to scale".into(),
+            Self::NotNumbers { value, .. } => {
+                format!("{value} is not a number or a list of numbers")
+            }
+            e => e.to_string(),
+        }
+    }
+}
+
+/// Why an axis' value cannot be put into a scenario.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AxisError {
+    /// The field path does not fit the scenario.
+    #[error(transparent)]
+    Path(#[from] PathError),
+    /// A scale axis' value that is not a number.
+    #[error("a scale factor is a number, not {0}")]
+    NotAFactor(Value),
+    /// A scale axis on a field the scenario leaves out.
+    #[error("{0}: no value in the scenario to scale")]
+    NothingToScale(FieldPath),
+    /// A scale axis on a field that is not numeric.
+    #[error("{path}: {value} is not a number or a list of numbers")]
+    NotNumbers { path: FieldPath, value: Value },
 }
 
 fn scale(v: &Value, factor: f64) -> Option<Value> {

@@ -85,6 +85,30 @@ pub struct JointTick {
     pub tau_dis: f64,
 }
 
+impl JointTick {
+    /// A tick that says only what the loop knows without a controller's estimates: the
+    /// measured angle `theta` (rad), the current `current` (A) and the mode; the rest 0.
+    pub fn measured(theta: f64, current: f64, mode: ControlType) -> Self {
+        Self {
+            current,
+            a_ref: 0.0,
+            v: 0.0,
+            v_p: 0.0,
+            v_a: 0.0,
+            f: 0.0,
+            f_p: 0.0,
+            f_a: 0.0,
+            theta,
+            theta_p: 0.0,
+            theta_a: 0.0,
+            mode,
+            startup: false,
+            rho: 0.0,
+            tau_dis: 0.0,
+        }
+    }
+}
+
 /// The control pipeline of one joint.
 #[derive(Debug, Clone)]
 pub struct JointControl {

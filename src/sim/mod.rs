@@ -6,8 +6,10 @@
 //! contact forces of that interval and the controller signals computed at `t_k`.
 
 pub mod conditions;
+pub mod controller;
 mod emit;
 pub mod objectives;
+mod session;
 pub mod sink;
 mod stages;
 pub mod summary;
@@ -16,17 +18,18 @@ pub mod verdict;
 
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
+use std::sync::atomic::AtomicBool;
 
 use crate::scenario::Setup;
 use stages::Stages;
 
 pub use crate::record::RunInfo;
+pub use controller::{ArmController, ArmInput, JointLaws};
 pub use objectives::{
     BlindSpot, Evaluator, EvaluatorSpec, Grade, Kind, Objective, Part, Signals, ThresholdOverride,
     Verdict,
 };
+pub use session::{Sensed, Sim, WrongCurrents};
 pub use sink::{FileSink, ObserverSink, SinkError, SinkExtra, SinkReport, TickSink};
 pub use summary::{
     Ending, Failure, FailureKind, JointSaturation, RunFailure, SafetySummary, Summary, TickCost,
@@ -52,6 +55,8 @@ pub struct RunOptions<'a> {
     pub progress: Option<&'a mut dyn FnMut(f64)>,
     /// Measure the cost of physics, control and recording per tick (bench).
     pub measure: bool,
+    /// The arm's controller; `None`: the scenario's own ([`JointLaws`]).
+    pub controller: Option<Box<dyn ArmController + 'a>>,
 }
 
 impl<'a> RunOptions<'a> {
@@ -66,6 +71,12 @@ impl<'a> RunOptions<'a> {
         self
     }
 
+    /// Runs `controller` in place of the scenario's own.
+    pub fn with_controller(mut self, controller: impl ArmController + 'a) -> Self {
+        self.controller = Some(Box::new(controller));
+        self
+    }
+
     /// Adds an [`ObserverSink`] calling `f` with every tick.
     pub fn observe(self, f: impl FnMut(&crate::record::tick::Tick) + 'a) -> Self {
         self.with_sink(ObserverSink(f))
@@ -74,101 +85,10 @@ impl<'a> RunOptions<'a> {
 
 /// Runs a built scenario to its end (or to a protective stop's end, a divergence, an
 /// interrupt or an error). Never panics on bad numbers: a divergence is an ending.
-pub fn run(mut setup: Setup, mut opts: RunOptions) -> Summary {
-    let started = Instant::now();
-    let ts = setup.scenario.ts_s;
-    let steps_total = (setup.duration_s / ts).round() as u64;
-    let mut st = Stages::new(&setup);
-    let mut ending = Ending::Completed;
-    let info = run_info(&setup, &st);
-    for sink in &mut opts.sinks {
-        if let Err(e) = sink.open(&info) {
-            ending = Ending::Failed(e.into());
-            break;
-        }
-    }
-    let tf_every = ((1.0 / setup.scenario.record.tf_rate_hz) / ts)
-        .round()
-        .max(1.0) as u64;
-    let progress_every = ((0.05 / ts).round() as u64).max(1);
-    let mut costs: Vec<[f32; 3]> = Vec::new();
-    let mut steps = 0u64;
-
-    if ending == Ending::Completed {
-        for k in 0..steps_total {
-            let t0 = Instant::now();
-            if let Err(e) = st.sense(&mut setup) {
-                ending = e;
-                break;
-            }
-            st.control(&mut setup);
-            st.observe(&setup);
-            let t1 = Instant::now();
-            st.actuate(&mut setup);
-            st.step(&mut setup);
-            if let Some(e) = st.contact(&mut setup) {
-                ending = e;
-            }
-            steps = k + 1;
-            let t2 = Instant::now();
-            if !opts.sinks.is_empty() {
-                let with_poses = k % tf_every == 0 || matches!(ending, Ending::Diverged(_));
-                if let Err(e) = emit::emit(&setup, &st, &mut opts.sinks, with_poses) {
-                    ending = Ending::Failed(e.into());
-                }
-            }
-            if opts.measure {
-                let t3 = Instant::now();
-                costs.push([
-                    (t2 - t1).as_secs_f32() * 1e6,
-                    (t1 - t0).as_secs_f32() * 1e6,
-                    (t3 - t2).as_secs_f32() * 1e6,
-                ]);
-            }
-            if matches!(ending, Ending::Diverged(_) | Ending::Failed(_)) {
-                break;
-            }
-            if (k + 1) % progress_every == 0 {
-                if let Some(p) = &mut opts.progress {
-                    p(setup.twin.time());
-                }
-                if opts
-                    .interrupt
-                    .as_ref()
-                    .is_some_and(|f| f.load(Ordering::SeqCst))
-                {
-                    ending = Ending::Interrupted;
-                    break;
-                }
-            }
-        }
-    }
-    let mut recording = None;
-    let mut extras = Vec::new();
-    for sink in &mut opts.sinks {
-        match sink.close() {
-            Ok(SinkReport::Recording(r)) => recording = recording.or(Some(r)),
-            Ok(SinkReport::Extra(x)) => extras.push(x),
-            Ok(SinkReport::Nothing) => {}
-            Err(e) => {
-                if !matches!(ending, Ending::Failed(_)) {
-                    ending = Ending::Failed(e.into());
-                }
-            }
-        }
-    }
-    let wall_seconds = started.elapsed().as_secs_f64();
-    let mut summary = finish(
-        setup,
-        st,
-        ending,
-        steps,
-        wall_seconds,
-        recording,
-        opts.measure.then(|| median_costs(&mut costs)),
-    );
-    summary.sinks = extras;
-    summary
+pub fn run(setup: Setup, opts: RunOptions) -> Summary {
+    let mut sim = Sim::new(setup, opts);
+    sim.run();
+    sim.finish()
 }
 
 fn run_info(setup: &Setup, st: &Stages) -> RunInfo {

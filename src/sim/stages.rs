@@ -6,10 +6,11 @@
 //! the truth graders and the run's running maxima.
 
 use crate::contact::ContactForces;
-use crate::control::{Commands, JointInput, JointTick};
+use crate::control::{Commands, ControlType, JointTick};
 use crate::scenario::Setup;
 use crate::sim::VELOCITY_MARGIN;
 use crate::sim::conditions::{ContactHistory, SaturationMonitor};
+use crate::sim::controller::{ArmController, ArmInput};
 use crate::sim::objectives::{self, Evaluator, EvaluatorSpec, Signals};
 use crate::sim::summary::{Ending, RunFailure};
 use crate::sim::truth::{EstimatorGrader, TruthObserver};
@@ -21,12 +22,14 @@ pub(super) struct Stages {
     pub controlled_names: Vec<String>,
     vel_limits: Vec<f64>,
     current_limits: Vec<f64>,
-    /// Nominal gravity torques at the measured posture (N m).
-    tau_g: Vec<f64>,
-    /// The controllers' currents of this tick (A), all joints.
+    /// The controller's currents of this tick (A), all joints.
     pub currents: Vec<f64>,
-    /// The controllers' outputs of this tick, all joints.
+    /// The controller's currents of the tick before (A): its input `i_ref_prev`.
+    currents_prev: Vec<f64>,
+    /// The controller's outputs of this tick, all joints.
     pub ticks: Vec<JointTick>,
+    /// The scenario's control type (the mode recorded for a controller that writes no ticks).
+    control_type: ControlType,
     cmds_all: Vec<Commands>,
     tau_ext: Vec<f64>,
     estimates: Vec<Signals>,
@@ -54,9 +57,6 @@ pub(super) struct Stages {
     pub task_space: crate::scenario::TaskSpace,
     /// The contact forces of the last step.
     pub forces: ContactForces,
-    /// With `control.off`: per joint, the nominal amperes per newton metre (1 / (N Ktn)) that
-    /// turn the nominal gravity torque into the drive's current.
-    gravity_only: Option<Vec<f64>>,
 }
 
 impl Stages {
@@ -138,9 +138,10 @@ impl Stages {
                 .collect(),
             names,
             controlled_names,
-            tau_g: vec![0.0; n],
             currents: vec![0.0; n],
-            ticks: Vec::with_capacity(n),
+            currents_prev: vec![0.0; n],
+            ticks: vec![JointTick::measured(0.0, 0.0, s.control.control_type); n],
+            control_type: s.control.control_type,
             cmds_all: vec![Commands::default(); n],
             tau_ext: vec![0.0; n],
             estimates: vec![Signals::default(); m],
@@ -165,22 +166,17 @@ impl Stages {
             ),
             task_space: setup.commands.task_space(),
             forces: ContactForces::default(),
-            gravity_only: s.control.off.then(|| {
-                setup
-                    .joint_params
-                    .iter()
-                    .map(|p| 1.0 / (p.nominal.gear_ratio * p.nominal.ktn))
-                    .collect()
-            }),
         }
     }
 
-    /// Sense: the nominal gravity at the measured posture and the commands of this instant.
+    /// The commands of the last sense, per joint (held joints: their initial angle).
+    pub fn commands(&self) -> &[Commands] {
+        &self.cmds_all
+    }
+
+    /// Sense: the commands of this instant.
     pub fn sense(&mut self, setup: &mut Setup) -> Result<(), Ending> {
         let t = setup.twin.time();
-        setup
-            .model
-            .gravity_torques_into(setup.twin.measured_positions(), &mut self.tau_g);
         setup
             .commands
             .eval(t)
@@ -198,26 +194,42 @@ impl Stages {
         Ok(())
     }
 
-    /// Control: every joint's controller from the sensed values (the controller knows its own
-    /// last output, never the drive's current).
-    pub fn control(&mut self, setup: &mut Setup) {
-        let t = setup.twin.time();
+    /// Control: the arm's controller from the sensed values (it knows its own last output,
+    /// never the drive's current); `external` replaces it by the caller's currents.
+    pub fn control(
+        &mut self,
+        setup: &Setup,
+        controller: &mut dyn ArmController,
+        tick: u64,
+        external: Option<&[f64]>,
+    ) {
         let theta = setup.twin.measured_positions();
-        self.ticks.clear();
-        for j in 0..self.n {
-            let input = JointInput {
-                t,
-                theta: theta[j],
-                i_ref_prev: self.currents[j],
-                tau_gravity: self.tau_g[j],
-                cmd: self.cmds_all[j],
-            };
-            let out = setup.controllers[j].step(&input);
-            self.currents[j] = match &self.gravity_only {
-                Some(per_nm) => self.tau_g[j] * per_nm[j],
-                None => out.current,
-            };
-            self.ticks.push(out);
+        std::mem::swap(&mut self.currents, &mut self.currents_prev);
+        let writes_ticks = match external {
+            Some(currents) => {
+                self.currents.copy_from_slice(currents);
+                false
+            }
+            None => {
+                let input = ArmInput {
+                    t: setup.twin.time(),
+                    tick,
+                    ts: setup.scenario.ts_s,
+                    theta,
+                    i_ref_prev: &self.currents_prev,
+                    commands: &self.cmds_all,
+                    controlled: &setup.controlled,
+                    model: &setup.model,
+                    joints: &setup.joint_params,
+                };
+                controller.step(&input, &mut self.currents, &mut self.ticks);
+                controller.writes_ticks()
+            }
+        };
+        if !writes_ticks {
+            for (j, tick) in self.ticks.iter_mut().enumerate() {
+                *tick = JointTick::measured(theta[j], self.currents[j], self.control_type);
+            }
         }
     }
 

@@ -29,8 +29,9 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use serde_json::Value;
 
 use super::render::{self, FONT, Figure, HLine, Line, Mark, Panel, colors};
+use crate::sweep::journal;
 use crate::sweep::path::FieldPath;
-use crate::sweep::runner::{JOURNAL, MANIFEST};
+use crate::sweep::runner::MANIFEST;
 use crate::sweep::spec::{AxisSpec, RandomSpec, Spacing};
 use crate::sweep::{CaseEnding, Manifest, ObjectiveCell, Row};
 use patwin::contact::SafetyParams;
@@ -102,7 +103,7 @@ impl HeatmapLayout {
 /// Reads the sweep's results in `dir` and writes its figure.
 pub fn plot_sweep(dir: &Path, opts: &SweepPlotOptions) -> anyhow::Result<SweepFigure> {
     let manifest = Manifest::read(dir)?;
-    let rows = read_rows(dir)?;
+    let rows = journal::read_results(dir)?;
     let study = Study::new(dir, &manifest, &rows, opts)?;
     let file = match &opts.out {
         Some(f) => f.clone(),
@@ -129,46 +130,6 @@ pub fn plot_sweep(dir: &Path, opts: &SweepPlotOptions) -> anyhow::Result<SweepFi
         metrics: study.metrics.iter().map(|m| m.name.clone()).collect(),
         heatmaps,
     })
-}
-
-/// The rows of `dir/results.jsonl`, one per case (the first), in case order. Read only: a
-/// line that does not parse (torn by a kill) is skipped.
-fn read_rows(dir: &Path) -> anyhow::Result<Vec<Row>> {
-    let path = dir.join(JOURNAL);
-    let text = match std::fs::read_to_string(&path) {
-        Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            let shards = std::fs::read_dir(dir)
-                .into_iter()
-                .flatten()
-                .flatten()
-                .any(|e| {
-                    e.file_name().to_string_lossy().starts_with("shard-") && e.path().is_dir()
-                });
-            if shards {
-                anyhow::bail!(
-                    "{}: no {JOURNAL}: merge the shards first (`patwin sweep collect {}`)",
-                    dir.display(),
-                    dir.display()
-                );
-            }
-            anyhow::bail!("{}: cannot read: {e}", path.display());
-        }
-        Err(e) => anyhow::bail!("{}: cannot read: {e}", path.display()),
-    };
-    let mut rows: Vec<Row> = Vec::new();
-    for line in text.lines() {
-        if let Ok(r) = serde_json::from_str::<Row>(line)
-            && !rows.iter().any(|x| x.case == r.case)
-        {
-            rows.push(r);
-        }
-    }
-    if rows.is_empty() {
-        anyhow::bail!("{}: no rows: the sweep has not run a case", path.display());
-    }
-    rows.sort_by_key(|r| r.case);
-    Ok(rows)
 }
 
 /// A file name from a sweep's name.

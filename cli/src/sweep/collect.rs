@@ -3,8 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
+use super::journal::read_journal;
 use super::row::Row;
-use super::runner::{JOURNAL, MANIFEST, Manifest, read_journal, write_results};
+use super::runner::{JOURNAL, MANIFEST, Manifest, write_results};
 
 /// What a collect merged.
 #[derive(Debug, Clone)]

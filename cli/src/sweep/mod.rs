@@ -8,6 +8,7 @@
 //! in, the number of jobs, or the machine's shard.
 
 pub mod collect;
+pub mod journal;
 pub mod path;
 pub mod row;
 pub mod runner;

@@ -23,6 +23,9 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+/// The journal reader, here too for the callers that know it as the runner's.
+pub use super::journal::read_journal;
+use super::journal::write_journal;
 use super::row::{Row, to_csv};
 use super::spec::{Case, Sweep, SweepSpec};
 use patwin::scenario::Setup;
@@ -388,35 +391,6 @@ fn keep_recording(mut row: Row, record: Record) -> Row {
         let _ = std::fs::remove_file(path);
     }
     row
-}
-
-/// The rows of a journal that `keep` accepts, one per case (the first). A line that does not
-/// parse (torn by a kill) or that `keep` refuses is dropped, and the journal is rewritten
-/// without it.
-pub fn read_journal(path: &Path, keep: impl Fn(&Row) -> bool) -> anyhow::Result<Vec<Row>> {
-    let text = match std::fs::read_to_string(path) {
-        Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(e) => anyhow::bail!("{}: cannot read: {e}", path.display()),
-    };
-    let mut rows: Vec<Row> = Vec::new();
-    let mut dropped = 0;
-    for line in text.lines() {
-        match serde_json::from_str::<Row>(line) {
-            Ok(r) if keep(&r) && !rows.iter().any(|x| x.case == r.case) => rows.push(r),
-            _ => dropped += 1,
-        }
-    }
-    if dropped > 0 || (!text.is_empty() && !text.ends_with('\n')) {
-        write_journal(path, &rows)?;
-    }
-    Ok(rows)
-}
-
-fn write_journal(path: &Path, rows: &[Row]) -> anyhow::Result<()> {
-    let text: String = rows.iter().map(|r| r.to_json_line() + "\n").collect();
-    patwin::output::write_atomic(path, text.as_bytes())?;
-    Ok(())
 }
 
 /// Writes `results.jsonl` (case order) and `results.csv` into `dir`.

@@ -5,6 +5,7 @@
 //! Rendering uses plotters' bitmap backend with a bundled font (no system fonts needed);
 //! long series are decimated with min/max envelopes per pixel column ([`envelope`]).
 
+pub mod axis;
 pub mod envelope;
 pub mod recording;
 pub mod render;

@@ -13,6 +13,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
+pub use super::axis::tick_formatter;
 use super::envelope::{m4, y_bounds};
 
 /// Font family name the bundled font is registered under.
@@ -431,26 +432,6 @@ fn draw_panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, panel: &Panel) -> Ar
             .draw()?;
     }
     Ok(())
-}
-
-/// A tick label formatter for an axis spanning `span`: values within 1e-9 of the span of zero
-/// are 0 (no "-5.6e-17" from a tick computed as a sum), others have the digits the span needs.
-pub fn tick_formatter(span: f64) -> impl Fn(&f64) -> String {
-    move |v: &f64| {
-        let v = if v.abs() <= 1e-9 * span.abs() {
-            0.0
-        } else {
-            *v
-        };
-        let a = v.abs();
-        if a != 0.0 && !(1e-3..1e5).contains(&a) {
-            format!("{v:.1e}")
-        } else {
-            let s = format!("{v:.4}");
-            let s = s.trim_end_matches('0').trim_end_matches('.').to_string();
-            if s == "-0" { "0".into() } else { s }
-        }
-    }
 }
 
 /// The corner for the legend that hides the least: never over a `keep_clear` range (the event

@@ -452,6 +452,36 @@ fn bad_metrics_and_axes_are_one_line_errors() {
 }
 
 #[test]
+fn a_case_whose_safety_values_do_not_parse_is_an_error_naming_the_case_and_field() {
+    // A case with a result whose safety axis value does not parse (a hand-edited journal, or
+    // a scenario changed since): an error naming the journal, the case and the field, not a
+    // limit silently left out.
+    let dir = temp_dir("bad-case-safety");
+    const SAFETY: &str = "safety.operator.transient_n";
+    write_results(
+        &dir,
+        vec![axis(SAFETY, None, false, &[json!(200), json!("a lot")])],
+        None,
+        &[
+            row(0, &[(SAFETY, json!(200))], Some(0.01), 100.0),
+            row(1, &[(SAFETY, json!("a lot"))], Some(0.01), 100.0),
+        ],
+    );
+    let file = dir.join("sweep.json");
+    let mut m: Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    m["scenario"]["safety"] = json!({"operator": {"transient_n": 280, "quasi_static_n": 140,
+        "quasi_static_s": 0.5}});
+    std::fs::write(&file, m.to_string()).unwrap();
+    let (code, _, err) = patwin(&["--metric", "max_operator_force_n"], &dir);
+    assert_eq!(code, Some(1), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    for n in ["results.jsonl: case 1:", SAFETY, "safety:"] {
+        assert!(err.contains(n), "{n:?} not in {err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn numbers_are_compact() {
     assert_eq!(compact(0.5, 3), "0.5");
     assert_eq!(compact(1000.0, 3), "1000");

@@ -2,6 +2,7 @@
 //! the metrics (one case's value, limit and verdict), the force limits, and which axes the
 //! figure draws its cases over.
 
+use std::collections::HashMap;
 use std::path::Path;
 
 use serde_json::Value;
@@ -9,7 +10,7 @@ use serde_json::Value;
 use super::SweepPlotOptions;
 use crate::plot::axis::compact;
 use crate::sweep::path::FieldPath;
-use crate::sweep::runner::MANIFEST;
+use crate::sweep::runner::{JOURNAL, MANIFEST};
 use crate::sweep::spec::{AxisSpec, RandomSpec, Spacing};
 use crate::sweep::{CaseEnding, Manifest, ObjectiveCell, Row};
 use patwin::contact::SafetyParams;
@@ -94,10 +95,7 @@ impl Metric {
     }
 
     pub(super) fn eval(&self, row: &Row, limits: &ForceLimits) -> Eval {
-        if matches!(
-            row.ending,
-            CaseEnding::Diverged | CaseEnding::Invalid | CaseEnding::Failed
-        ) {
+        if !has_result(row) {
             return Eval::default();
         }
         match &self.kind {
@@ -170,6 +168,9 @@ impl Metric {
     }
 }
 
+/// A scenario's transient limits (N): the operator's and the wall's.
+type Limits = (Option<f64>, Option<f64>);
+
 /// The force limits (N) of the force metrics.
 pub(super) struct ForceLimits {
     /// Given (`--force-limit`, `plot.force_limit_n`): for both forces.
@@ -177,14 +178,24 @@ pub(super) struct ForceLimits {
     /// The scenario's, for every case alike.
     pub(super) operator: Option<f64>,
     pub(super) wall: Option<f64>,
-    /// The scenario's, per case, when an axis sets a `safety` field.
-    pub(super) per_case: Option<(Value, Vec<(String, bool)>)>,
+    /// The scenario's (operator, wall) per case with a result, by case id, when an axis sets
+    /// a `safety` field.
+    pub(super) per_case: Option<HashMap<usize, Limits>>,
 }
 
 impl ForceLimits {
-    pub(super) fn new(manifest: &Manifest, given: Option<f64>) -> anyhow::Result<ForceLimits> {
+    /// The limits of `rows` (the journal `journal`): an error naming the file and the field
+    /// when the manifest's scenario, or a case's with its `safety` values, does not parse.
+    pub(super) fn new(
+        manifest: &Manifest,
+        manifest_file: &Path,
+        journal: &Path,
+        rows: &[Row],
+        given: Option<f64>,
+    ) -> anyhow::Result<ForceLimits> {
         let base = &manifest.scenario;
-        let (operator, wall) = safety_limits(base)?;
+        let (operator, wall) = safety_limits(base)
+            .map_err(|e| anyhow::anyhow!("{}: scenario: {e}", manifest_file.display()))?;
         let safety_axes: Vec<(String, bool)> = manifest
             .sweep
             .axes
@@ -192,39 +203,44 @@ impl ForceLimits {
             .filter(|a| a.path == "safety" || a.path.starts_with("safety."))
             .map(|a| (a.path.clone(), a.scale))
             .collect();
+        let per_case = if safety_axes.is_empty() {
+            None
+        } else {
+            let mut limits = HashMap::new();
+            // A case without a result has no limit to draw (and may not have built at all).
+            for row in rows.iter().filter(|r| has_result(r)) {
+                let s = case_scenario(base, &safety_axes, row);
+                let l = safety_limits(&s).map_err(|e| {
+                    anyhow::anyhow!(
+                        "{}: case {}: the scenario with the case's {} does not parse: {e}",
+                        journal.display(),
+                        row.case,
+                        safety_axes
+                            .iter()
+                            .map(|(p, _)| p.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                })?;
+                limits.insert(row.case, l);
+            }
+            Some(limits)
+        };
         Ok(ForceLimits {
             given,
             operator,
             wall,
-            per_case: (!safety_axes.is_empty()).then(|| (base.clone(), safety_axes)),
+            per_case,
         })
     }
 
+    /// The limit of force `f` for `row` (a row with a result).
     pub(super) fn of(&self, f: Force, row: &Row) -> Option<f64> {
         if self.given.is_some() {
             return self.given;
         }
         let (operator, wall) = match &self.per_case {
-            Some((base, axes)) => {
-                let mut s = base.clone();
-                for (path, scale) in axes {
-                    let (Ok(p), Some(v)) = (FieldPath::parse(path), row.params.get(path)) else {
-                        continue;
-                    };
-                    let v = if *scale {
-                        match (p.get(&s).and_then(Value::as_f64), v.as_f64()) {
-                            (Some(b), Some(k)) => Value::from(b * k),
-                            _ => continue,
-                        }
-                    } else {
-                        v.clone()
-                    };
-                    let _ = p.set(&mut s, v);
-                }
-                // A case whose safety values do not parse could not build: it has no result,
-                // and so no limit to draw (not the defaults).
-                safety_limits(&s).unwrap_or((None, None))
-            }
+            Some(limits) => limits.get(&row.case).copied().unwrap_or((None, None)),
             None => (self.operator, self.wall),
         };
         match f {
@@ -243,10 +259,38 @@ impl ForceLimits {
     }
 }
 
+/// Whether a case has a result to draw (it did not diverge, was valid and did not fail).
+pub(super) fn has_result(row: &Row) -> bool {
+    !matches!(
+        row.ending,
+        CaseEnding::Diverged | CaseEnding::Invalid | CaseEnding::Failed
+    )
+}
+
+/// The base scenario with a case's values of the `safety` axes (path, scale) written in.
+fn case_scenario(base: &Value, safety_axes: &[(String, bool)], row: &Row) -> Value {
+    let mut s = base.clone();
+    for (path, scale) in safety_axes {
+        let (Ok(p), Some(v)) = (FieldPath::parse(path), row.params.get(path)) else {
+            continue;
+        };
+        let v = if *scale {
+            match (p.get(&s).and_then(Value::as_f64), v.as_f64()) {
+                (Some(b), Some(k)) => Value::from(b * k),
+                _ => continue,
+            }
+        } else {
+            v.clone()
+        };
+        let _ = p.set(&mut s, v);
+    }
+    s
+}
+
 /// The transient limits (operator, wall) of a scenario's JSON, with the scenario's defaults
 /// where it gives none; an error naming the field for a `safety` block or a body region that
 /// does not parse (never its defaults in its place).
-fn safety_limits(scenario: &Value) -> anyhow::Result<(Option<f64>, Option<f64>)> {
+fn safety_limits(scenario: &Value) -> anyhow::Result<Limits> {
     let s: SafetyParams = match scenario.get("safety") {
         Some(v) => serde_json::from_value(v.clone()).map_err(|e| anyhow::anyhow!("safety: {e}"))?,
         None => SafetyParams::default(),
@@ -498,8 +542,7 @@ impl<'a> Study<'a> {
             name: manifest.sweep.name.clone(),
             manifest,
             rows,
-            limits: ForceLimits::new(manifest, given)
-                .map_err(|e| anyhow::anyhow!("{}: scenario: {e}", manifest_file.display()))?,
+            limits: ForceLimits::new(manifest, &manifest_file, &dir.join(JOURNAL), rows, given)?,
             axes,
             plane: match y {
                 Some(y) => Plane::Heat(Grid { x, y }),

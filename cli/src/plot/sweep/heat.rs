@@ -9,7 +9,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::results::{Agg, Force, Grid, Kind, Metric, Study, limits_text, missing_note};
 use super::{BOUNDARY, BOUNDARY_WIDTH, HeatmapLayout, NO_VALUE};
-use crate::plot::axis::{Scale, compact, font, luminance, text_width, viridis};
+use crate::plot::axis::{Scale, compact, font, luminance, text_width, tick_formatter, viridis};
 use crate::plot::render::{self, FONT};
 use crate::sweep::{CaseEnding, Row};
 
@@ -117,7 +117,10 @@ fn geometry(study: &Study, grid: Grid, heats: &[Heat]) -> Geometry {
     let y_every = (18.0 / ch).ceil().max(1.0) as usize;
     let bar_label_w = heats
         .iter()
-        .flat_map(|h| h.scale.ticks().into_iter().map(|v| compact(v, 3)))
+        .flat_map(|h| {
+            let label = tick_formatter(h.scale.hi - h.scale.lo);
+            h.scale.ticks().into_iter().map(move |v| label(&v))
+        })
         .chain(["limit".to_string()])
         .map(|t| text_width(&t, TICK))
         .max()
@@ -433,6 +436,7 @@ fn draw_heat(
         shown_limits = vec![lo, hi];
     }
     let limit_ys: Vec<i32> = shown_limits.iter().map(|&l| bar_y(l)).collect();
+    let tick_label = tick_formatter(heat.scale.hi - heat.scale.lo);
     for v in heat.scale.ticks() {
         let y = bar_y(v);
         root.draw(&PathElement::new(vec![(bx1, y), (bx1 + 4, y)], tick_color))?;
@@ -440,7 +444,7 @@ fn draw_heat(
             continue;
         }
         root.draw(&Text::new(
-            compact(v, 3),
+            tick_label(&v),
             (bx1 + 7, y),
             font(TICK).pos(Pos::new(HPos::Left, VPos::Center)),
         ))?;

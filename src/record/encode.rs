@@ -16,15 +16,25 @@ pub const CONTACT_SLOTS: usize = 4;
 use super::topics;
 
 // Channel slots, in the order the channels are registered.
+/// Slot of `/joints`.
 pub const JOINTS: usize = 0;
+/// Slot of `/pa`.
 pub const PA: usize = 1;
+/// Slot of `/command`.
 pub const COMMAND: usize = 2;
+/// Slot of `/task`.
 pub const TASK: usize = 3;
+/// Slot of `/contact`.
 pub const CONTACT: usize = 4;
+/// Slot of `/tf`.
 pub const TF: usize = 5;
+/// Slot of `/robot_description`.
 pub const ROBOT_DESCRIPTION: usize = 6;
+/// Slot of `/scene`.
 pub const SCENE: usize = 7;
+/// Slot of `/truth`.
 pub const TRUTH: usize = 8;
+/// Number of channels.
 pub const N_CHANNELS: usize = 9;
 
 /// Every channel: its slot, topic and schema.
@@ -63,7 +73,9 @@ pub struct TickEncoder {
 
 /// An encoder's failure: the message could not be encoded, or the output refused it.
 pub enum EncodeError<E> {
+    /// The message could not be encoded (the reason).
     Encode(String),
+    /// The output refused the encoded message.
     Output(E),
 }
 
@@ -96,6 +108,7 @@ fn refill_pa(msg: &mut Pa, p: &PaSample, task: &PaSample) {
 }
 
 impl TickEncoder {
+    /// An encoder for the run's channels, names and `/tf` layout.
     pub fn new(cfg: &super::RunInfo) -> TickEncoder {
         let tf_layout = TfLayout::new(
             &cfg.urdf_text,

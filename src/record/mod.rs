@@ -42,13 +42,21 @@ use writer::{Cmd, Sink, WriterReport};
 
 /// Topic names of the contract.
 pub mod topics {
+    /// Joint states of the whole arm (`patwin.Joints`).
     pub const JOINTS: &str = "/joints";
+    /// Periodic/aperiodic split of the controllers' beliefs (`patwin.Pa`).
     pub const PA: &str = "/pa";
+    /// Commands per controlled joint and task axis (`patwin.Command`).
     pub const COMMAND: &str = "/command";
+    /// Tool position, true and commanded (`patwin.Task`).
     pub const TASK: &str = "/task";
+    /// Ground-truth contact forces and the safety monitor's state (`patwin.Contact`).
     pub const CONTACT: &str = "/contact";
+    /// Link, operator and wall frames (`foxglove.FrameTransforms`).
     pub const TF: &str = "/tf";
+    /// The URDF text, once at the start.
     pub const ROBOT_DESCRIPTION: &str = "/robot_description";
+    /// The wall and the operator's body as primitives (`foxglove.SceneUpdate`).
     pub const SCENE: &str = "/scene";
     /// The twin's truth beside `/pa` (schema `patwin.Pa`): true angle, velocity and external
     /// reaction torque, separated by a PASF outside the control loop.
@@ -72,23 +80,53 @@ pub mod topics {
 /// Errors of recording and reading back. Every variant names the file.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
+    /// The file (or its parent directories) cannot be created.
     #[error("cannot create recording {}: {source}", path.display())]
     Create {
+        /// The recording.
         path: PathBuf,
+        /// The I/O error.
         #[source]
         source: std::io::Error,
     },
     /// The target is held by another run, or its lock cannot be taken (`reason` names it).
     #[error("{reason}")]
-    Claim { path: PathBuf, reason: String },
+    Claim {
+        /// The recording.
+        path: PathBuf,
+        /// Who holds it, or why the lock failed.
+        reason: String,
+    },
+    /// Writing the file failed (on the recorder thread, or when it was finalized).
     #[error("writing recording {} failed: {reason}", path.display())]
-    Write { path: PathBuf, reason: String },
+    Write {
+        /// The recording.
+        path: PathBuf,
+        /// What failed.
+        reason: String,
+    },
+    /// The recorder thread panicked.
     #[error("recording {}: the recorder thread panicked", path.display())]
-    WriterPanicked { path: PathBuf },
+    WriterPanicked {
+        /// The recording.
+        path: PathBuf,
+    },
+    /// A tick does not fit the run (e.g. a sample of the wrong width).
     #[error("recording {}: {reason}", path.display())]
-    InvalidTick { path: PathBuf, reason: String },
+    InvalidTick {
+        /// The recording.
+        path: PathBuf,
+        /// What does not fit.
+        reason: String,
+    },
+    /// The file cannot be read back, or is not a valid recording.
     #[error("cannot read recording {}: {reason}", path.display())]
-    Read { path: PathBuf, reason: String },
+    Read {
+        /// The recording.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
 }
 
 impl RecordError {
@@ -127,6 +165,7 @@ pub struct RunInfo {
     pub arc_radius_m: Option<f64>,
     /// Whether the scenario has an operator and a wall (their frames are in `/tf` only then).
     pub has_operator: bool,
+    /// Whether the scenario has a wall.
     pub has_wall: bool,
 }
 
@@ -152,6 +191,7 @@ pub struct RecordStats {
     pub waits: u64,
     /// File size (bytes).
     pub bytes: u64,
+    /// The file written.
     pub path: PathBuf,
 }
 

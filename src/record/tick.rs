@@ -27,14 +27,23 @@ pub struct JointsSample {
 /// P/A signals per controlled joint, topic `/pa` (joint space).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PaSample {
+    /// Joint angle from the encoder (rad).
     pub position: Values,
+    /// Its periodic part (PASF) (rad).
     pub position_periodic: Values,
+    /// Its aperiodic part (PASF) (rad).
     pub position_aperiodic: Values,
+    /// Measured joint velocity (rad/s).
     pub velocity: Values,
+    /// Its periodic part (rad/s).
     pub velocity_periodic: Values,
+    /// Its aperiodic part (rad/s).
     pub velocity_aperiodic: Values,
+    /// Reaction torque estimated by the RTOB (N m).
     pub force: Values,
+    /// Its periodic part (N m).
     pub force_periodic: Values,
+    /// Its aperiodic part (N m).
     pub force_aperiodic: Values,
 }
 
@@ -62,12 +71,15 @@ pub struct CommandValues {
     /// Position (the periodic one absolute in joint units, from the initial posture in task
     /// units).
     pub position_periodic: Values,
+    /// Aperiodic position command.
     pub position_aperiodic: Values,
     /// Its rate.
     pub velocity_periodic: Values,
+    /// Aperiodic velocity command.
     pub velocity_aperiodic: Values,
     /// Force (the periodic one with the wall's preload).
     pub force_periodic: Values,
+    /// Aperiodic force command.
     pub force_aperiodic: Values,
 }
 
@@ -156,9 +168,11 @@ pub struct ContactSample {
     pub operator_at: Option<([f64; 3], u16)>,
     /// The net force vectors on the arm (N, world).
     pub wall_force_vector: [f64; 3],
+    /// The operator's net force on the arm (N, world).
     pub operator_force_vector: [f64; 3],
     /// `wall_force` and `operator_force` as the safety monitor's sensor reads them (N).
     pub wall_force_sensed: f64,
+    /// `operator_force` as the safety monitor's sensor reads it (N).
     pub operator_force_sensed: f64,
     /// Every contact, per body and link.
     pub contacts: Vec<ContactRecord>,
@@ -169,16 +183,21 @@ pub struct ContactSample {
 pub struct Tick {
     /// Simulation time (ns from the start of the run).
     pub time_ns: u64,
+    /// Joint states, topic `/joints`.
     pub joints: JointsSample,
+    /// The controllers' P/A signals, topic `/pa`.
     pub pa: PaSample,
     /// The estimates' truth, topic `/truth`: the same fields from the twin (true angle, true
     /// velocity, true external reaction torque from the engine's contact forces through Jᵀ),
     /// separated by a PASF outside the loop, sampled at the instant the controller sensed.
     pub truth: PaSample,
+    /// Commands, topic `/command`.
     pub command: CommandSample,
     /// `/pa`, `/truth` and `/command` in the scenario's task units.
     pub task_units: TaskUnitsSample,
+    /// Tool position, topic `/task`.
     pub task: TaskSample,
+    /// Contact forces and safety state, topic `/contact`.
     pub contact: ContactSample,
     /// World poses of the URDF links (base first) and of the operator's hand, for `/tf`;
     /// `None` on ticks between `/tf` samples.
@@ -203,7 +222,9 @@ pub struct SceneEntity {
     pub id: String,
     /// Frame the pose is in (a `/tf` frame: "world", "operator", "wall").
     pub frame_id: String,
+    /// Pose in `frame_id`.
     pub pose: Isometry3<f64>,
+    /// The primitive drawn.
     pub shape: SceneShape,
     /// RGBA colour in 0..1.
     pub rgba: [f64; 4],
@@ -213,7 +234,13 @@ pub struct SceneEntity {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SceneShape {
     /// Full edge lengths (m).
-    Cube { size: [f64; 3] },
+    Cube {
+        /// Edge lengths along x, y, z (m).
+        size: [f64; 3],
+    },
     /// Diameter (m).
-    Sphere { diameter: f64 },
+    Sphere {
+        /// Diameter (m).
+        diameter: f64,
+    },
 }

@@ -11,23 +11,32 @@ use crate::record::RecordError;
 /// One topic of a [`RecordingSummary`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct TopicSummary {
+    /// Schema name (e.g. `patwin.Pa`).
     pub schema_name: String,
+    /// Schema encoding (e.g. `protobuf`).
     pub schema_encoding: String,
+    /// Message encoding (e.g. `protobuf`).
     pub message_encoding: String,
+    /// Messages on this topic.
     pub message_count: u64,
 }
 
 /// What is in a recording, from its summary section (or, for a file without one, a scan).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RecordingSummary {
+    /// The file read.
     pub path: PathBuf,
     /// The file has a summary section with statistics and a footer (it was finalized).
     pub finalized: bool,
+    /// File size (bytes).
     pub bytes: u64,
+    /// Messages, all topics.
     pub message_count: u64,
+    /// Chunks in the file.
     pub chunk_count: u32,
     /// Log time of the first and last message (ns); `None` without messages.
     pub first_log_time_ns: Option<u64>,
+    /// Log time of the last message (ns).
     pub last_log_time_ns: Option<u64>,
     /// Per topic: schema and message count.
     pub topics: BTreeMap<String, TopicSummary>,

@@ -38,6 +38,7 @@ impl Column {
 /// A string field with one value per message (e.g. `/command` `mode`), dictionary-encoded.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct TextColumn {
+    /// The distinct values.
     pub dictionary: Vec<String>,
     /// Per message, an index into `dictionary`.
     pub index: Vec<u32>,
@@ -53,7 +54,9 @@ impl TextColumn {
 /// One decoded topic: log times and the fields by name.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Table {
+    /// Topic name (e.g. `/pa`).
     pub topic: String,
+    /// Schema name (e.g. `patwin.Pa`).
     pub schema_name: String,
     /// Log time of each message (ns).
     pub time_ns: Vec<u64>,
@@ -71,6 +74,7 @@ impl Table {
         self.time_ns.len()
     }
 
+    /// Whether the topic has no messages.
     pub fn is_empty(&self) -> bool {
         self.time_ns.is_empty()
     }
@@ -99,6 +103,7 @@ impl Table {
 /// The decoded custom topics of a recording, with its metadata and URDF.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Recording {
+    /// The file read.
     pub path: PathBuf,
     /// Metadata records by name (`scenario` -> {`json`}, `patwin` -> {`version`}).
     pub metadata: BTreeMap<String, BTreeMap<String, String>>,
@@ -109,6 +114,7 @@ pub struct Recording {
 }
 
 impl Recording {
+    /// A decoded topic by name; `None` if the recording has none.
     pub fn table(&self, topic: &str) -> Option<&Table> {
         self.tables.get(topic)
     }

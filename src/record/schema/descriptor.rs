@@ -15,9 +15,13 @@ pub const PACKAGE: &str = "patwin";
 /// A schema as stored in the MCAP file.
 #[derive(Debug, Clone)]
 pub struct SchemaDef {
+    /// Schema name (e.g. `patwin.Pa`).
     pub name: String,
+    /// Schema encoding (`protobuf`, or `ros1msg` for `/robot_description`).
     pub encoding: &'static str,
+    /// Encoding of its messages (`protobuf` or `ros1`).
     pub message_encoding: &'static str,
+    /// The schema itself (a serialized `FileDescriptorSet`).
     pub data: Vec<u8>,
 }
 

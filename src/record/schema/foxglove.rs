@@ -59,7 +59,12 @@ pub enum TfSource {
     /// world -> link `i` (pose `links[i]`).
     WorldToLink(usize),
     /// link `parent` -> link `child` (pose `links[parent]⁻¹ · links[child]`).
-    LinkToLink { parent: usize, child: usize },
+    LinkToLink {
+        /// Index of the parent link.
+        parent: usize,
+        /// Index of the child link.
+        child: usize,
+    },
     /// Identity (the base frame when it is not itself a URDF link).
     Identity,
     /// world -> "operator".
@@ -71,6 +76,7 @@ pub enum TfSource {
 /// The `/tf` layout of a recording: one transform per entry, frames named after the URDF links.
 #[derive(Debug, Clone)]
 pub struct TfLayout {
+    /// Per transform: parent frame, child frame and where its pose comes from.
     pub entries: Vec<(String, String, TfSource)>,
 }
 

@@ -9,17 +9,24 @@ use super::wire::Packed;
 /// schema as the fields' comments (`SourceCodeInfo`), so a reader of the file sees them, and
 /// quoted by the README's topic table. Each text starts with the unit (`-` for none).
 pub trait FieldDocs {
+    /// `(field name, "unit; meaning")` for each field, in declaration order.
     const FIELDS: &'static [(&'static str, &'static str)];
 }
 
 /// `/joints`: per joint of the arm, URDF joint order.
 #[derive(Debug, Clone, Default, PartialEq, Encode)]
 pub struct Joints {
+    /// Joint names, URDF joint order.
     pub name: Vec<String>,
+    /// True joint angles (rad).
     pub position: Packed,
+    /// True joint velocities (rad/s).
     pub velocity: Packed,
+    /// The velocities the controllers measured (pseudo-derivative of the encoder) (rad/s).
     pub velocity_measured: Packed,
+    /// Motor torque at the link, Gr Kt I (N m).
     pub torque: Packed,
+    /// Applied (saturated) motor current (A).
     pub current: Packed,
 }
 
@@ -41,25 +48,45 @@ impl FieldDocs for Joints {
 /// the scenario's task units.
 #[derive(Debug, Clone, Default, PartialEq, Encode)]
 pub struct Pa {
+    /// The controlled joints' names.
     pub joint: Vec<String>,
+    /// Joint angle (/pa: encoder; /truth: true) (rad).
     pub position: Packed,
+    /// Periodic part (PASF) (rad).
     pub position_periodic: Packed,
+    /// Aperiodic part (PASF) (rad).
     pub position_aperiodic: Packed,
+    /// Joint velocity (/pa: measured; /truth: true) (rad/s).
     pub velocity: Packed,
+    /// Periodic part (rad/s).
     pub velocity_periodic: Packed,
+    /// Aperiodic part (rad/s).
     pub velocity_aperiodic: Packed,
+    /// Reaction torque (/pa: RTOB estimate; /truth: the engine's contact forces through J^T) (N m).
     pub force: Packed,
+    /// Periodic part (N m).
     pub force_periodic: Packed,
+    /// Aperiodic part (N m).
     pub force_aperiodic: Packed,
+    /// The scenario's task axes: [arc] or [x, y, z]; empty when it commands in joint units.
     pub task_axis: Vec<String>,
+    /// Displacement from the initial posture along each task axis (mm).
     pub task_position: Packed,
+    /// Periodic part (mm).
     pub task_position_periodic: Packed,
+    /// Aperiodic part (mm).
     pub task_position_aperiodic: Packed,
+    /// Velocity along each task axis (mm/s).
     pub task_velocity: Packed,
+    /// Periodic part (mm/s).
     pub task_velocity_periodic: Packed,
+    /// Aperiodic part (mm/s).
     pub task_velocity_aperiodic: Packed,
+    /// Force along each task axis (N).
     pub task_force: Packed,
+    /// Periodic part (N).
     pub task_force_periodic: Packed,
+    /// Aperiodic part (N).
     pub task_force_aperiodic: Packed,
 }
 
@@ -103,21 +130,37 @@ impl FieldDocs for Pa {
 /// `/command`: commands per controlled joint (joint space) and per task axis (task units).
 #[derive(Debug, Clone, Default, PartialEq, Encode)]
 pub struct Command {
+    /// The control in use: the start-up control (e.g. position), then the scenario's.
     pub mode: &'static str,
+    /// Periodic position command (absolute angle) (rad).
     pub position_periodic: Packed,
+    /// Aperiodic position command (rad).
     pub position_aperiodic: Packed,
+    /// Periodic velocity command (rad/s).
     pub velocity_periodic: Packed,
+    /// Aperiodic velocity command (rad/s).
     pub velocity_aperiodic: Packed,
+    /// Periodic force command (with the wall's preload) (N m).
     pub force_periodic: Packed,
+    /// Aperiodic force command (N m).
     pub force_aperiodic: Packed,
+    /// Separation frequency of the PASF in use (rad/s).
     pub rho: f64,
+    /// The controlled joints' names.
     pub joint: Vec<String>,
+    /// The scenario's task axes: [arc] or [x, y, z]; empty when it commands in joint units.
     pub task_axis: Vec<String>,
+    /// Periodic displacement command from the initial posture (mm).
     pub task_position_periodic: Packed,
+    /// Aperiodic displacement command (mm).
     pub task_position_aperiodic: Packed,
+    /// Periodic velocity command (mm/s).
     pub task_velocity_periodic: Packed,
+    /// Aperiodic velocity command (mm/s).
     pub task_velocity_aperiodic: Packed,
+    /// Periodic force command (with the wall's preload) (N).
     pub task_force_periodic: Packed,
+    /// Aperiodic force command (N).
     pub task_force_aperiodic: Packed,
 }
 
@@ -169,10 +212,15 @@ impl FieldDocs for Command {
 /// `/task`: the tool position.
 #[derive(Debug, Clone, Default, PartialEq, Encode)]
 pub struct Task {
+    /// True tool0 position (x, y, z) in frame_id (m).
     pub tool_position: [f64; 3],
+    /// Commanded tool0 position (the forward kinematics of the commanded angles) (m).
     pub tool_position_command: [f64; 3],
+    /// The frame of the positions (world).
     pub frame_id: &'static str,
+    /// True tool0 displacement from its position at the start (mm).
     pub tool_displacement: [f64; 3],
+    /// Commanded displacement from the commanded position at the start (mm).
     pub tool_displacement_command: [f64; 3],
 }
 
@@ -203,22 +251,39 @@ impl FieldDocs for Task {
 /// link that carried most of it (`tool0` for the probe; empty without contact).
 #[derive(Debug, Clone, Default, PartialEq, Encode)]
 pub struct Contact {
+    /// Normal contact force between the wall and the arm (physics engine, >= 0) (N).
     pub wall_force: f64,
+    /// Force between the operator's hand and the arm (physics engine, >= 0) (N).
     pub operator_force: f64,
+    /// True once the safety monitor has stopped the arm.
     pub protective_stop: bool,
+    /// Centre of the wall's contact, world (NaN without contact) (m).
     pub wall_point: [f64; 3],
+    /// URDF link that carried most of the wall's force.
     pub wall_link: String,
+    /// Centre of the operator's contact, world (NaN without contact) (m).
     pub operator_point: [f64; 3],
+    /// URDF link that carried most of the operator's force.
     pub operator_link: String,
+    /// The wall's net force on the arm, world (x, y, z) (N).
     pub wall_force_vector: [f64; 3],
+    /// The operator's net force on the arm, world (x, y, z) (N).
     pub operator_force_vector: [f64; 3],
+    /// Wall_force through the safety monitor's 500 Hz force sensor (N).
     pub wall_force_sensed: f64,
+    /// Operator_force through the safety monitor's 500 Hz force sensor (N).
     pub operator_force_sensed: f64,
+    /// Per contact slot (4): the environment's body (wall, operator; empty: none).
     pub contact_body: Vec<String>,
+    /// Per contact: the URDF link it is on.
     pub contact_link: Vec<String>,
+    /// Per contact: where its force acts, world (x, y, z per contact) (m).
     pub contact_point: Packed,
+    /// Per contact: unit normal from the body into the arm, world (x, y, z per contact).
     pub contact_normal: Packed,
+    /// Per contact: its force on the arm, normal and friction, world (x, y, z per contact) (N).
     pub contact_force: Packed,
+    /// Per contact: penetration depth (m).
     pub contact_depth: Packed,
 }
 

@@ -59,14 +59,23 @@ pub use crate::control::objectives::{Kind, Part, kinds, objective_names};
 /// they oppose positive motion, eq. 38).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Signals {
+    /// Joint angle θ (rad).
     pub theta: f64,
+    /// Its periodic part θp (rad).
     pub theta_p: f64,
+    /// Its aperiodic part θa (rad).
     pub theta_a: f64,
+    /// Joint velocity (rad/s).
     pub v: f64,
+    /// Its periodic part (rad/s).
     pub v_p: f64,
+    /// Its aperiodic part (rad/s).
     pub v_a: f64,
+    /// Reaction torque f (N m).
     pub f: f64,
+    /// Its periodic part fp (N m).
     pub f_p: f64,
+    /// Its aperiodic part fa (N m).
     pub f_a: f64,
 }
 
@@ -102,7 +111,9 @@ impl Signals {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Verdict {
+    /// The truth's relative RMS error is within the threshold.
     Pass,
+    /// The truth's relative RMS error exceeds the threshold.
     Fail,
     /// The reference's RMS is below its floor ([`REFERENCE_FLOOR_RAD`],
     /// [`REFERENCE_FLOOR_N_M`]): the experiment did not show this objective. Not a pass: it
@@ -149,13 +160,16 @@ pub struct Grade {
 pub struct Objective {
     /// e.g. "joint_1_s periodic position".
     pub name: String,
+    /// The controlled joint graded.
     pub joint: String,
+    /// Periodic, aperiodic or whole signal.
     pub part: Part,
     /// Table I's objective ("velocity" is graded as the position it integrates to).
     pub kind: Kind,
     /// "steady" (from `from_s` to the end) or "event" (an aperiodic event without its first
     /// 0.5 s).
     pub window: String,
+    /// The window's start (s).
     pub from_s: f64,
     /// The window's real end: the last graded tick (earlier than `planned_until_s` when a
     /// protective stop cut it).
@@ -170,6 +184,7 @@ pub struct Objective {
     pub graded_s: f64,
     /// The truth's RMS and largest error (`units`): docs/interfaces.md's keys, kept at the top.
     pub rms_error: f64,
+    /// The truth's largest error (`units`).
     pub max_error: f64,
     /// The truth's relative RMS error, the verdict's measure.
     pub relative_rms_error: Option<f64>,
@@ -199,6 +214,7 @@ pub struct Objective {
     /// The truth's relative error minus the estimate's ([`Objective::blind_gap`]): what the
     /// controller does not see of its own error.
     pub blind_gap: Option<f64>,
+    /// Pass or fail, from the truth's relative RMS error against `threshold`.
     pub verdict: Verdict,
     /// "rad" or "N m".
     pub units: &'static str,
@@ -244,8 +260,11 @@ impl Objective {
 /// An objective's errors in task units.
 #[derive(Debug, Clone, Serialize)]
 pub struct TaskError {
+    /// RMS error (`units`).
     pub rms_error: f64,
+    /// Largest error (`units`).
     pub max_error: f64,
+    /// RMS of the reference (`units`).
     pub reference_rms: f64,
     /// "mm" or "N".
     pub units: &'static str,
@@ -396,6 +415,7 @@ pub type ImpedanceGains = (f64, f64, f64);
 /// What the evaluator needs to know of a run.
 #[derive(Debug, Clone)]
 pub struct EvaluatorSpec<'a> {
+    /// The control in use (Table I), which decides the objectives.
     pub control: ControlType,
     /// Names of the controlled joints.
     pub joints: &'a [String],
@@ -405,9 +425,13 @@ pub struct EvaluatorSpec<'a> {
     pub theta0: &'a [f64],
     /// The wall's preload per controlled joint (N m).
     pub preload: &'a [f64],
+    /// Sampling time (s; 1e-4 s in the paper).
     pub ts: f64,
+    /// Start of the steady window (s).
     pub steady_from: f64,
+    /// End of the run (s).
     pub end: f64,
+    /// Each aperiodic event's [start, end] (s).
     pub events: &'a [[f64; 2]],
     /// Metres (and newtons) per joint unit for the task-space figures.
     pub arc_radius: Option<f64>,

@@ -51,7 +51,9 @@ pub enum SinkError {
     /// Another sink's failure: which sink, and its own error.
     #[error("{sink}: {source}")]
     Other {
+        /// The sink's name.
         sink: &'static str,
+        /// Its error.
         #[source]
         source: Box<dyn std::error::Error + Send + Sync>,
     },

@@ -80,6 +80,7 @@ pub enum FailureKind {
 /// One reason an experiment failed.
 #[derive(Debug, Clone, Serialize)]
 pub struct Failure {
+    /// Which kind of failure.
     pub kind: FailureKind,
     /// What failed, in words: the objective's name or the condition, and the numbers.
     pub what: String,
@@ -90,6 +91,7 @@ pub struct Failure {
 pub struct SafetySummary {
     /// `None`: the monitor of that body is off.
     pub operator: Option<ForceLimit>,
+    /// The wall's limit (`None`: the monitor of that body is off).
     pub wall: Option<ForceLimit>,
     /// Plain words on what is off and why it may be.
     pub note: String,
@@ -98,8 +100,11 @@ pub struct SafetySummary {
 /// The recording's totals.
 #[derive(Debug, Clone, Serialize)]
 pub struct RecordingTotals {
+    /// The recording's file.
     pub path: String,
+    /// Messages written, all topics.
     pub messages: u64,
+    /// File size (bytes).
     pub bytes: u64,
     /// How often the loop waited for the recorder (back-pressure; nothing is dropped).
     pub waits: u64,
@@ -108,6 +113,7 @@ pub struct RecordingTotals {
 /// How often a joint's current sat at its limit.
 #[derive(Debug, Clone, Serialize)]
 pub struct JointSaturation {
+    /// Joint name.
     pub joint: String,
     /// Ticks with the applied current at the limit (before a protective stop).
     pub ticks: u64,
@@ -118,27 +124,42 @@ pub struct JointSaturation {
 /// Median cost per tick (µs).
 #[derive(Debug, Clone, Copy, Default, Serialize)]
 pub struct TickCost {
+    /// Physics step (µs).
     pub physics: f64,
+    /// Controllers (µs).
     pub control: f64,
+    /// Recording (µs).
     pub recording: f64,
+    /// The whole tick (µs).
     pub total: f64,
 }
 
 /// The summary of one run.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
+    /// Scenario name.
     pub scenario: String,
+    /// Control type in use (e.g. "pvaf").
     pub control: String,
+    /// Simulated time (s).
     pub sim_seconds: f64,
+    /// Ticks simulated.
     pub steps: u64,
+    /// Wall-clock time of the run (s).
     pub wall_seconds: f64,
+    /// `sim_seconds / wall_seconds` (above 1: faster than real time).
     pub realtime_factor: f64,
+    /// Largest normal force of the wall on the arm (N, physics engine).
     pub max_wall_force_n: f64,
+    /// Largest force between the operator and the arm (N, physics engine).
     pub max_operator_force_n: f64,
     /// Number of protective stops (0 or 1: a stop lasts to the end of the run).
     pub protective_stops: u32,
+    /// The protective stop, if the safety monitor tripped.
     pub protective_stop: Option<Trip>,
+    /// The safety limits in force.
     pub safety: SafetySummary,
+    /// How the run ended.
     pub ending: Ending,
     /// Table I's objectives, graded from the truth and from the estimates.
     pub objectives: Vec<Objective>,
@@ -165,6 +186,7 @@ pub struct Summary {
     pub failures: Vec<Failure>,
     /// What a user must know: saturated joints, missing objectives.
     pub warnings: Vec<String>,
+    /// The recording's totals, when the run was recorded.
     pub recording: Option<RecordingTotals>,
     /// The reports of the sinks that `sim` does not know ([`crate::sim::SinkExtra`]: the
     /// live view's under `live`), each at the top level under its key.

@@ -99,7 +99,9 @@ impl TruthObserver {
 /// RMS and largest difference between an estimate and its truth.
 #[derive(Debug, Clone, Copy, Default, serde::Serialize)]
 pub struct ErrorStats {
+    /// RMS difference.
     pub rms: f64,
+    /// Largest absolute difference.
     pub max: f64,
 }
 
@@ -107,14 +109,17 @@ pub struct ErrorStats {
 /// controlled joint (the summary's `estimators`).
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct EstimatorErrors {
+    /// Joint name.
     pub joint: String,
     /// RTOB reaction torque f̂ against the true external reaction torque (N m).
     pub rtob_n_m: ErrorStats,
     /// Periodic and aperiodic reaction torque estimates against the truth's (N m).
     pub force_periodic_n_m: ErrorStats,
+    /// Aperiodic reaction torque estimate against the truth's (N m).
     pub force_aperiodic_n_m: ErrorStats,
     /// PASF of the encoder angle against the PASF of the true angle (rad).
     pub position_periodic_rad: ErrorStats,
+    /// Aperiodic angle of the encoder against the truth's (rad).
     pub position_aperiodic_rad: ErrorStats,
     /// Pseudo-derivative of the encoder against the true velocity (rad/s).
     pub velocity_rad_per_s: ErrorStats,

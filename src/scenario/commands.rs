@@ -26,6 +26,7 @@ pub enum CommandError {
     Wave {
         /// `commands.<channel>.<key>`.
         field: String,
+        /// What is wrong with the wave.
         #[source]
         source: WaveError,
     },
@@ -40,6 +41,7 @@ pub enum CommandError {
     Unreachable {
         /// Time (s).
         t: f64,
+        /// Why the inverse kinematics failed.
         #[source]
         source: IkError,
     },

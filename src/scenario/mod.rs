@@ -20,9 +20,11 @@ pub use task_space::{TaskMap, TaskSpace};
 #[derive(Debug, Clone, thiserror::Error)]
 #[error("{}: {field}: {reason}", file.display())]
 pub struct ScenarioError {
+    /// The scenario file.
     pub file: PathBuf,
     /// Dotted path of the field (`control.gains.kf`), or `json` for malformed JSON.
     pub field: String,
+    /// What is wrong with it.
     pub reason: String,
 }
 

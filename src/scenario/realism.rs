@@ -50,7 +50,9 @@ impl std::str::FromStr for Profile {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum EncoderSpec {
+    /// Round to the nearest count (`"nearest"`).
     Nearest,
+    /// Round down to the count below (floor), as a real counter does (`"truncate"`).
     Truncate,
 }
 
@@ -67,7 +69,9 @@ impl From<EncoderSpec> for Quantization {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum PerJoint {
+    /// The same value for every joint (a number).
     All(f64),
+    /// One value per joint, URDF order (an array).
     Each(Vec<f64>),
 }
 
@@ -90,7 +94,9 @@ impl PerJoint {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FlexibilitySpec {
+    /// Gear stiffness per joint (N m/rad; 0: rigid).
     pub stiffness_n_m_per_rad: Vec<f64>,
+    /// Gear damping per joint (N m s/rad).
     pub damping_n_m_s_per_rad: Vec<f64>,
 }
 
@@ -118,6 +124,7 @@ pub struct ModelErrorSpec {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RealismSpec {
+    /// `"ideal"` (default) or `"realistic"`: the values every absent field takes.
     #[serde(default)]
     pub profile: Profile,
     /// Computation and I/O delay (ticks): the current computed at tick k acts from k + d.
@@ -161,12 +168,17 @@ impl RealismSpec {
 /// Realism values for an `n`-joint arm, resolved and checked.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Realism {
+    /// The profile the values start from.
     pub profile: Profile,
+    /// Computation and I/O delay (ticks).
     pub delay_ticks: usize,
     /// `None`: an ideal current source.
     pub amplifier_bandwidth_hz: Option<f64>,
+    /// Breakaway torque over Coulomb friction, Fs/Fc (1: no static peak).
     pub breakaway_ratio: f64,
+    /// Stribeck velocity (rad/s).
     pub stribeck_velocity: f64,
+    /// How the encoders count.
     pub quantization: Quantization,
     /// Encoder counts per motor revolution for every joint; `None`: the robot files'.
     pub encoder_counts: Option<u32>,
@@ -174,8 +186,11 @@ pub struct Realism {
     pub flexibility: Vec<Option<(f64, f64)>>,
     /// Relative errors per joint (inertia, torque constant, friction) and per moving link (mass).
     pub inertia_error: Vec<f64>,
+    /// Relative error of the nominal torque constant Ktn, per joint.
     pub torque_constant_error: Vec<f64>,
+    /// Relative error of the friction the RTOB compensates, per joint.
     pub friction_error: Vec<f64>,
+    /// Relative error of the nominal link masses, per moving link.
     pub mass_error: Vec<f64>,
 }
 
@@ -191,8 +206,11 @@ pub mod realistic {
     pub const STRIBECK_VELOCITY: f64 = 0.02;
     /// Identification errors of the nominal model: inertia, torque constant, friction, mass.
     pub const INERTIA_ERROR: f64 = 0.10;
+    /// Torque constant: 2 % (nominal Ktn too large).
     pub const TORQUE_CONSTANT_ERROR: f64 = 0.02;
+    /// Friction: 10 % too small.
     pub const FRICTION_ERROR: f64 = -0.10;
+    /// Link masses: 5 % too large.
     pub const MASS_ERROR: f64 = 0.05;
 }
 

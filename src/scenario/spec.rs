@@ -26,16 +26,21 @@ pub struct Scenario {
     /// Control and physics period (s).
     #[serde(default = "default_ts")]
     pub ts_s: f64,
+    /// The controller: type, controlled joints, gains, PASF (`control`).
     pub control: ControlSpec,
+    /// The commands, periodic and aperiodic, per joint or task axis (`commands`; default none).
     #[serde(default)]
     pub commands: CommandSpec,
     /// Time windows of the aperiodic events `[from, until]` (s), for the summary's objectives.
     #[serde(default)]
     pub events_s: Vec<[f64; 2]>,
+    /// The wall the arm pushes against (`wall`; default none).
     #[serde(default)]
     pub wall: Option<WallParams>,
+    /// The operator's hand that touches or grasps the arm (`operator`; default none).
     #[serde(default)]
     pub operator: Option<OperatorParams>,
+    /// Force limits of the safety monitor (`safety`; default its defaults).
     #[serde(default)]
     pub safety: SafetyParams,
     /// How real the twin is (delay, amplifier, static friction, flexible gears, encoders) and
@@ -48,6 +53,7 @@ pub struct Scenario {
     /// Deliberate errors of the controller's nominal model.
     #[serde(default)]
     pub nominal: NominalSpec,
+    /// Where and what to record (`record`; default `runs/<name>.mcap`).
     #[serde(default)]
     pub record: RecordSpec,
     /// The thresholds the summary's verdict grades the objectives against.
@@ -100,7 +106,9 @@ fn default_threshold() -> f64 {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ContactBody {
+    /// The wall (`"wall"`).
     Wall,
+    /// The operator's hand (`"operator"`).
     Operator,
 }
 
@@ -109,6 +117,7 @@ pub enum ContactBody {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectiveThreshold {
+    /// Prefix of the objectives' names it is for (e.g. "joint_3_u periodic impedance").
     pub objective: String,
     /// "steady" or "event": the window it is for; absent: both.
     #[serde(default)]
@@ -135,6 +144,7 @@ pub struct ControlSpec {
     pub joints: Vec<String>,
     /// Per controlled joint, in the order of `joints` (joint space, SI).
     pub gains: GainSpec,
+    /// The PASF's separation frequency ρ and its schedule (`pasf`; default ρ = 1 rad/s until 10 s, then 0.01 rad/s, as in the paper).
     #[serde(default)]
     pub pasf: PasfParams,
     /// Position control holding the joints that are not controlled.
@@ -156,17 +166,22 @@ pub struct GainSpec {
     pub jn: Vec<f64>,
     /// DOB and RTOB cutoff g (rad/s).
     pub g: Vec<f64>,
+    /// Position gain Ki (s⁻², Table III).
     #[serde(default)]
     pub ki: Vec<f64>,
+    /// Velocity gain Kd (s⁻¹, Table III).
     #[serde(default)]
     pub kd: Vec<f64>,
+    /// Force gain Kf (rad s⁻² per N m).
     #[serde(default)]
     pub kf: Vec<f64>,
     /// Virtual inertia Jv = Mv (kg m²).
     #[serde(default)]
     pub jv: Vec<f64>,
+    /// Virtual damping Dv (N m s/rad).
     #[serde(default)]
     pub dv: Vec<f64>,
+    /// Virtual stiffness Kv (N m/rad).
     #[serde(default)]
     pub kv: Vec<f64>,
     /// Pseudo-derivative cutoff (rad/s).
@@ -184,7 +199,9 @@ fn default_g_pd() -> f64 {
 pub struct HoldSpec {
     /// DOB/RTOB cutoff (rad/s).
     pub g: f64,
+    /// Position gain Ki (s⁻²; default 400).
     pub ki: f64,
+    /// Velocity gain Kd (s⁻¹; default 40).
     pub kd: f64,
     /// Nominal inertias per joint (all joints, URDF order); absent: Table III's 7.3, 0.86, 0.008
     /// for joints 1-3 and the nominal model's mass-matrix diagonal at the initial posture for
@@ -223,14 +240,19 @@ pub enum Units {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CommandSpec {
+    /// Joint (rad, N m) or task (mm, N) units and keys (`units`; default `joint`).
     #[serde(default)]
     pub units: Units,
+    /// Periodic position commands per key (rad or mm).
     #[serde(default)]
     pub position_periodic: BTreeMap<String, Vec<Wave>>,
+    /// Aperiodic position commands per key (rad or mm).
     #[serde(default)]
     pub position_aperiodic: BTreeMap<String, Vec<Wave>>,
+    /// Periodic force commands per key (N m or N), added to the wall's preload.
     #[serde(default)]
     pub force_periodic: BTreeMap<String, Vec<Wave>>,
+    /// Aperiodic force commands per key (N m or N).
     #[serde(default)]
     pub force_aperiodic: BTreeMap<String, Vec<Wave>>,
 }

@@ -10,13 +10,24 @@ use serde::{Deserialize, Serialize};
 pub enum WaveError {
     /// A number is NaN or infinite.
     #[error("{field}: every number must be finite")]
-    NotFinite { field: String },
+    NotFinite {
+        /// The wave.
+        field: String,
+    },
     /// The window closes before it opens.
     #[error("{field}: until_s must be after from_s")]
-    EmptyWindow { field: String },
+    EmptyWindow {
+        /// The wave.
+        field: String,
+    },
     /// `period_s` is not a positive number, or is given beside `omega_rad_per_s`.
     #[error("{field}: {reason}")]
-    Period { field: String, reason: String },
+    Period {
+        /// The wave.
+        field: String,
+        /// What is wrong with the period.
+        reason: String,
+    },
 }
 
 impl WaveError {
@@ -34,8 +45,10 @@ impl WaveError {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Wave {
+    /// Constant added inside the window (the command's unit: rad, N m, mm or N; default 0).
     #[serde(default)]
     pub offset: f64,
+    /// Amplitude of the sine (the command's unit; default 0).
     #[serde(default)]
     pub amplitude: f64,
     /// Angular frequency (rad/s).
@@ -44,6 +57,7 @@ pub struct Wave {
     /// The sine's period (s), instead of `omega_rad_per_s`: ω = 2π/period_s.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub period_s: Option<f64>,
+    /// Phase of the sine (rad; default 0).
     #[serde(default)]
     pub phase_rad: f64,
     /// Start of the window (s, exclusive); the sine's time origin.

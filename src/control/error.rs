@@ -11,25 +11,46 @@ use thiserror::Error;
 pub enum ControlError {
     /// The value must be finite and strictly positive.
     #[error("{param}: {} must be a finite positive number", num(*.value))]
-    NotPositive { param: String, value: f64 },
+    NotPositive {
+        /// Dotted name of the parameter (e.g. `pasf.period`).
+        param: String,
+        /// The value given.
+        value: f64,
+    },
     /// The value must be finite and zero or positive.
     #[error("{param}: {} must be a finite number >= 0", num(*.value))]
-    Negative { param: String, value: f64 },
+    Negative {
+        /// Dotted name of the parameter (e.g. `pasf.period`).
+        param: String,
+        /// The value given.
+        value: f64,
+    },
     /// A cutoff frequency at or above the Nyquist frequency pi/ts.
     #[error(
         "{param}: {} rad/s is not below the Nyquist frequency {} rad/s of ts = {} s",
         num(*.value), num(*.nyquist), num(*.ts)
     )]
     AboveNyquist {
+        /// Dotted name of the parameter (e.g. `pasf.period`).
         param: String,
+        /// The cutoff given (rad/s).
         value: f64,
+        /// The Nyquist frequency π/ts (rad/s).
         nyquist: f64,
+        /// Sampling time (s).
         ts: f64,
     },
     /// A period that is not a whole number of samples (within 1e-9 relative); both values as
     /// given, to the last digit.
     #[error("{param}: {period} s is not a whole number of {ts} s samples")]
-    PeriodNotWhole { param: String, period: f64, ts: f64 },
+    PeriodNotWhole {
+        /// Dotted name of the parameter (e.g. `pasf.period`).
+        param: String,
+        /// The period given (s).
+        period: f64,
+        /// Sampling time (s).
+        ts: f64,
+    },
     /// A period of more samples than a PASF may hold ([`MAX_PERIOD_SAMPLES`]): each separated
     /// signal keeps one period of samples, 8 bytes each.
     #[error(
@@ -38,16 +59,23 @@ pub enum ControlError {
         num(*.samples), num(*.samples * 8.0 / 1e6), MAX_PERIOD_SAMPLES
     )]
     TooManySamples {
+        /// Dotted name of the parameter (e.g. `pasf.period`).
         param: String,
+        /// The period given (s).
         period: f64,
+        /// Sampling time (s).
         ts: f64,
+        /// Samples per period, `period / ts`.
         samples: f64,
     },
     /// An order of the higher-order PASF outside the supported range.
     #[error("{param}: {value} is not a supported order (1..={max})")]
     Order {
+        /// Dotted name of the parameter (e.g. `pasf.period`).
         param: String,
+        /// The order given.
         value: usize,
+        /// The highest supported order.
         max: usize,
     },
     /// A control type name that does not exist.
@@ -55,10 +83,20 @@ pub enum ControlError {
         "{param}: unknown control type \"{name}\" (expected one of position, force, impedance, \
          pvaf, pfav, pvai, piav, pfai, piaf)"
     )]
-    UnknownControlType { param: String, name: String },
+    UnknownControlType {
+        /// Dotted name of the parameter (e.g. `pasf.period`).
+        param: String,
+        /// The name given.
+        name: String,
+    },
     /// A P/A control asked to run without its PASFs.
     #[error("{param}: {control} separates its signals and cannot run without its PASFs")]
-    NeedsSeparation { param: String, control: String },
+    NeedsSeparation {
+        /// Dotted name of the parameter (e.g. `pasf.period`).
+        param: String,
+        /// The control type (e.g. "pvaf").
+        control: String,
+    },
 }
 
 impl ControlError {

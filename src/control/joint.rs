@@ -31,11 +31,17 @@ use super::types::ControlType;
 /// their sum). Angles in rad, velocities in rad/s, forces in N m.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Commands {
+    /// Periodic position command θp^cmd (rad, absolute angle).
     pub theta_p: f64,
+    /// Aperiodic position command θa^cmd (rad).
     pub theta_a: f64,
+    /// Periodic velocity command vp^cmd (rad/s).
     pub v_p: f64,
+    /// Aperiodic velocity command va^cmd (rad/s).
     pub v_a: f64,
+    /// Periodic force command fp^cmd (N m).
     pub f_p: f64,
+    /// Aperiodic force command fa^cmd (N m).
     pub f_a: f64,
 }
 
@@ -65,15 +71,21 @@ pub struct JointTick {
     pub a_ref: f64,
     /// Velocity from the pseudo-derivative (rad/s) and its periodic/aperiodic parts.
     pub v: f64,
+    /// Periodic part of the velocity (rad/s).
     pub v_p: f64,
+    /// Aperiodic part of the velocity (rad/s).
     pub v_a: f64,
     /// Reaction torque estimate f̂ (N m) and its parts.
     pub f: f64,
+    /// Periodic part of the reaction torque (N m).
     pub f_p: f64,
+    /// Aperiodic part of the reaction torque (N m).
     pub f_a: f64,
     /// Measured angle (rad) and its parts.
     pub theta: f64,
+    /// Periodic part of the angle (rad).
     pub theta_p: f64,
+    /// Aperiodic part of the angle (rad).
     pub theta_a: f64,
     /// The law that ran this tick (the start-up control during start-up).
     pub mode: ControlType,

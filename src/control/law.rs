@@ -182,11 +182,17 @@ pub fn law(c: ControlType) -> &'static Law {
 /// Mv (kg m²), Dv (N m s/rad), Kv (N m/rad).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct LawGains {
+    /// Position gain Ki (s⁻²).
     pub ki: f64,
+    /// Velocity gain Kd (s⁻¹).
     pub kd: f64,
+    /// Force gain Kf (rad s⁻² per N m).
     pub kf: f64,
+    /// Virtual inertia Mv = Jv (kg m²).
     pub mv: f64,
+    /// Virtual damping Dv (N m s/rad).
     pub dv: f64,
+    /// Virtual stiffness Kv (N m/rad).
     pub kv: f64,
 }
 
@@ -194,7 +200,9 @@ pub struct LawGains {
 /// in any law, NaN marks it as unavailable).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Sig {
+    /// The signal (rad/s for a velocity, N m for a force).
     pub value: f64,
+    /// Its time integral (rad for a velocity; NaN for a force).
     pub integral: f64,
 }
 

@@ -12,7 +12,9 @@ use super::ControlType;
 pub enum Kind {
     /// Graded in position (the command's integral), as the paper does.
     Velocity,
+    /// Graded in force (reaction torque).
     Force,
+    /// Graded as the virtual impedance between angle and reaction torque.
     Impedance,
 }
 
@@ -31,8 +33,11 @@ impl Kind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Part {
+    /// The periodic part (PASF).
     Periodic,
+    /// The aperiodic part (PASF).
     Aperiodic,
+    /// The whole signal (conventional controls).
     Whole,
 }
 

@@ -60,17 +60,25 @@ impl VerifyOptions {
 pub struct ExperimentResult {
     /// The scenario's name (`pvaf`), or the file's stem when it did not build.
     pub experiment: String,
+    /// The scenario's name.
     pub scenario: String,
+    /// Control type (e.g. "pvaf").
     pub control: String,
     /// How the run ended; `None` when it did not build (`error` says why).
     pub ending: Option<Ending>,
     /// "no stop", or the protective stop's time, body, force and reason.
     pub safety: String,
+    /// Largest normal force of the wall on the arm (N).
     pub max_wall_force_n: f64,
+    /// Largest force between the operator and the arm (N).
     pub max_operator_force_n: f64,
+    /// Simulated time (s).
     pub sim_seconds: f64,
+    /// Wall-clock time of the run (s).
     pub wall_seconds: f64,
+    /// Table I's objectives, graded.
     pub objectives: Vec<Objective>,
+    /// The run's warnings (saturated joints, missing objectives).
     pub warnings: Vec<String>,
     /// The controller's nominal inertia against the twin's true one, per controlled joint: the
     /// model error the scenario's Jn (and the profile's inertia error) mean on this twin.
@@ -80,12 +88,15 @@ pub struct ExperimentResult {
     pub worst_saturation: Option<sim::conditions::WindowSaturation>,
     /// Re-contacts after a lift-off: (wall, operator) counts and the worst peak (N).
     pub wall_recontacts: usize,
+    /// Operator re-contacts.
     pub operator_recontacts: usize,
+    /// The worst re-contact's peak force (N).
     pub recontact_peak_n: f64,
     /// Why the experiment failed (empty: it passed).
     pub failures: Vec<Failure>,
     /// The experiment passed: objectives graded and within their limits, no failing condition.
     pub passed: bool,
+    /// Why the scenario did not build or run, if it did not.
     pub error: Option<String>,
 }
 
@@ -93,19 +104,24 @@ pub struct ExperimentResult {
 /// inertia error) against the twin's true inertia J at the initial posture (kg m²).
 #[derive(Debug, Clone, Serialize)]
 pub struct InertiaRatio {
+    /// Joint name.
     pub joint: String,
+    /// Nominal inertia Jn the controller uses (kg m²).
     pub jn: f64,
+    /// True inertia J of the twin at the initial posture (kg m²).
     pub j: f64,
 }
 
 /// All experiments' outcomes.
 #[derive(Debug, Clone, Serialize)]
 pub struct VerifyReport {
+    /// Each experiment's outcome.
     pub experiments: Vec<ExperimentResult>,
     /// Every experiment passed.
     pub passed: bool,
     /// Objectives that passed and failed, all experiments.
     pub objectives_passed: usize,
+    /// Objectives that failed.
     pub objectives_failed: usize,
 }
 

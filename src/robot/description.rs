@@ -17,15 +17,28 @@ use serde::Deserialize;
 pub enum DescriptionError {
     /// The file could not be read.
     #[error("{file}: cannot read: {reason}")]
-    Io { file: PathBuf, reason: String },
+    Io {
+        /// The file.
+        file: PathBuf,
+        /// The I/O error.
+        reason: String,
+    },
     /// The XML or JSON is malformed.
     #[error("{file}: malformed: {reason}")]
-    Malformed { file: PathBuf, reason: String },
+    Malformed {
+        /// The file.
+        file: PathBuf,
+        /// The parser's message.
+        reason: String,
+    },
     /// An element is valid URDF but not something the twin supports, or is inconsistent.
     #[error("{file}: {element}: {reason}")]
     Invalid {
+        /// The file.
         file: PathBuf,
+        /// The element (e.g. `joint joint_1_s`).
         element: String,
+        /// What is wrong with it.
         reason: String,
     },
 }
@@ -44,13 +57,29 @@ pub struct UnknownPosture {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Geometry {
     /// Full edge lengths (m).
-    Box { size: Vector3<f64> },
+    Box {
+        /// Edge lengths along x, y, z (m).
+        size: Vector3<f64>,
+    },
     /// Axis along local z; radius and full length (m).
-    Cylinder { radius: f64, length: f64 },
+    Cylinder {
+        /// Radius (m).
+        radius: f64,
+        /// Full length (m).
+        length: f64,
+    },
     /// Axis along local z; radius and length of the cylindrical part (m).
-    Capsule { radius: f64, length: f64 },
+    Capsule {
+        /// Radius (m).
+        radius: f64,
+        /// Length of the cylindrical part (m).
+        length: f64,
+    },
     /// Radius (m).
-    Sphere { radius: f64 },
+    Sphere {
+        /// Radius (m).
+        radius: f64,
+    },
 }
 
 /// A primitive placed in its link's frame.
@@ -58,6 +87,7 @@ pub enum Geometry {
 pub struct Shape {
     /// Pose of the primitive in the link frame.
     pub origin: Isometry3<f64>,
+    /// The primitive.
     pub geometry: Geometry,
     /// RGBA colour in 0..1 (visuals only; grey when the URDF names none).
     pub rgba: [f64; 4],
@@ -66,6 +96,7 @@ pub struct Shape {
 /// One rigid link of the serial chain.
 #[derive(Debug, Clone)]
 pub struct LinkDescription {
+    /// URDF link name.
     pub name: String,
     /// Mass (kg).
     pub mass: f64,
@@ -73,7 +104,9 @@ pub struct LinkDescription {
     pub com: Vector3<f64>,
     /// Inertia tensor about the centre of mass, expressed in the link frame (kg m²).
     pub inertia: Matrix3<f64>,
+    /// Collision primitives (what the physics engine collides).
     pub collisions: Vec<Shape>,
+    /// Visual primitives (what the recording draws).
     pub visuals: Vec<Shape>,
 }
 
@@ -93,6 +126,7 @@ pub struct MotorData {
     /// The gear's torsional stiffness (N m/rad) and damping (N m s/rad), link side, where the
     /// robot files give them (the `realistic` profile's flexible joints).
     pub gear_stiffness: Option<f64>,
+    /// The gear's torsional damping (N m s/rad), link side.
     pub gear_damping: Option<f64>,
 }
 
@@ -116,6 +150,7 @@ impl MotorData {
 /// One revolute joint of the serial chain; `links[i]` is its parent and `links[i + 1]` its child.
 #[derive(Debug, Clone)]
 pub struct JointDescription {
+    /// URDF joint name.
     pub name: String,
     /// Pose of the joint frame in the parent link frame (URDF `<origin>`).
     pub origin: Isometry3<f64>,
@@ -123,6 +158,7 @@ pub struct JointDescription {
     pub axis: Unit<Vector3<f64>>,
     /// Lower and upper position limits (rad).
     pub lower: f64,
+    /// Upper position limit (rad).
     pub upper: f64,
     /// Velocity limit (rad/s).
     pub velocity_limit: f64,
@@ -132,12 +168,14 @@ pub struct JointDescription {
     pub viscous_friction: f64,
     /// Coulomb friction Fc (N m), URDF `<dynamics friction>`.
     pub coulomb_friction: f64,
+    /// The joint's motor and gear.
     pub motor: MotorData,
 }
 
 /// A frame rigidly attached to a link (the `tool0` frame, a flange).
 #[derive(Debug, Clone)]
 pub struct FrameDescription {
+    /// Frame name (e.g. `tool0`).
     pub name: String,
     /// Index into [`RobotDescription::links`] of the link carrying the frame.
     pub link: usize,

@@ -9,6 +9,8 @@
 //! The command line, the figures, the sweep runner and the live view are in the `patwin-cli`
 //! crate (`cli/`), which builds the `patwin` binary.
 
+#![warn(missing_docs)]
+
 pub mod analysis;
 pub mod contact;
 pub mod control;

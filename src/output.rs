@@ -19,12 +19,22 @@ use std::path::{Path, PathBuf};
 /// A problem with an output file. Every variant names the file.
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
+    /// Another run holds the file's lock.
     #[error("{}: another run is writing it (it holds {}): choose another output or wait", path.display(), lock.display())]
-    Busy { path: PathBuf, lock: PathBuf },
+    Busy {
+        /// The output file.
+        path: PathBuf,
+        /// The lock file the other run holds.
+        lock: PathBuf,
+    },
+    /// An I/O operation on the file failed.
     #[error("{}: {what}: {source}", path.display())]
     Io {
+        /// The output file.
         path: PathBuf,
+        /// What was being done (e.g. "create").
         what: &'static str,
+        /// The I/O error.
         #[source]
         source: std::io::Error,
     },

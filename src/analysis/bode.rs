@@ -9,7 +9,9 @@ pub const GAIN_FLOOR_DB: f64 = -300.0;
 /// Gain (dB, >= -300) and phase (degrees, in (-180, 180]) of a complex response.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Bode {
+    /// Gain (dB, >= -300).
     pub gain_db: f64,
+    /// Phase (degrees, in (-180, 180]).
     pub phase_deg: f64,
 }
 

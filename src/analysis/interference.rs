@@ -29,6 +29,7 @@ use serde::Serialize;
 /// Interference measures of one PASF.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct InterferenceMetrics {
+    /// Order m of the PASF.
     pub order: usize,
     /// rad/s.
     pub rho: f64,
@@ -47,7 +48,9 @@ pub struct InterferenceMetrics {
 /// An order compared with the first order at equal ρ and at equal convergence time.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct InterferenceComparison {
+    /// The order's measures at the first order's ρ.
     pub equal_rho: InterferenceMetrics,
+    /// The order's measures at the ρ that gives the first order's settling time.
     pub equal_convergence: InterferenceMetrics,
     /// 10 log10(mean_square / mean_square of order 1), dB, at equal ρ.
     pub mean_square_db_equal_rho: f64,

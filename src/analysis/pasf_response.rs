@@ -39,7 +39,9 @@ pub struct PasfAnalysis {
     /// Log grid: from (s) `omega_min` to `omega_max` (rad/s) with `points` points; `None`:
     /// 2π/Π/100 to 10·2π/Π, 61 points.
     pub omega_min: Option<f64>,
+    /// Upper end of the grid (rad/s).
     pub omega_max: Option<f64>,
+    /// Number of grid points.
     pub points: usize,
 }
 
@@ -63,7 +65,9 @@ impl PasfAnalysis {
 pub struct PasfPoint {
     /// rad/s.
     pub omega: f64,
+    /// The analytic response of the PASF.
     pub analytic: Bode,
+    /// The response measured on the discrete filter.
     pub measured: Bode,
     /// "discrete" or "lifted" (see the module docs).
     pub method: &'static str,
@@ -74,10 +78,15 @@ pub struct PasfPoint {
 /// The whole response (the JSON of `analyze pasf --json`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PasfResponse {
+    /// Period Π of the periodic signal (s).
     pub period: f64,
+    /// Separation frequency ρ (rad/s).
     pub rho: f64,
+    /// Order m of the PASF.
     pub order: usize,
+    /// Sample time used (s).
     pub ts: f64,
+    /// The response per frequency.
     pub points: Vec<PasfPoint>,
 }
 

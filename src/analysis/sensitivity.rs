@@ -53,11 +53,17 @@ pub struct SensitivityParams {
     pub ktn: f64,
     /// DOB cutoff g (rad/s).
     pub g: f64,
+    /// Position gain Ki (s⁻²).
     pub ki: f64,
+    /// Velocity gain Kd (s⁻¹).
     pub kd: f64,
+    /// Force gain Kf.
     pub kf: f64,
+    /// Virtual mass/inertia Mv.
     pub mv: f64,
+    /// Virtual damping Dv.
     pub dv: f64,
+    /// Virtual stiffness Kv.
     pub kv: f64,
     /// ρ (rad/s).
     pub rho: f64,
@@ -108,16 +114,22 @@ impl Default for SensitivityParams {
 /// One point of T(jω).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SensitivityPoint {
+    /// Frequency ω (rad/s).
     pub omega: f64,
+    /// |T(jω)| (dB).
     pub gain_db: f64,
+    /// Phase of T(jω) (degrees).
     pub phase_deg: f64,
 }
 
 /// The JSON of `analyze sensitivity --json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SensitivityResponse {
+    /// The control type analysed.
     pub control: ControlType,
+    /// The plant and controller parameters used.
     pub params: SensitivityParams,
+    /// T(jω) on the frequency grid.
     pub points: Vec<SensitivityPoint>,
 }
 

@@ -25,6 +25,7 @@ pub struct Margins {
     pub gain_crossover_rad_s: Option<f64>,
     /// Gain margin (dB) at the first phase crossover above the last gain crossover.
     pub gain_margin_db: Option<f64>,
+    /// Where the gain margin is taken (rad/s).
     pub phase_crossover_rad_s: Option<f64>,
     /// Positive phase margin at every gain crossover.
     pub stable: bool,

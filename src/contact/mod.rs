@@ -33,7 +33,12 @@ use crate::twin::{Twin, convert};
 pub enum ContactError {
     /// The scenario field `field` (e.g. `wall.stiffness_n_per_m`) is invalid.
     #[error("{field}: {reason}")]
-    Invalid { field: String, reason: String },
+    Invalid {
+        /// The scenario field.
+        field: String,
+        /// What is wrong with it.
+        reason: String,
+    },
 }
 
 impl ContactError {
@@ -147,7 +152,9 @@ pub struct ContactForces {
 /// The body of the environment in a contact.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ContactBody {
+    /// The wall plate.
     Wall,
+    /// The operator's hand.
     Operator,
 }
 
@@ -817,10 +824,12 @@ impl Environment {
         self.trip.as_ref()
     }
 
+    /// The wall, if the scenario has one.
     pub fn wall(&self) -> Option<&Wall> {
         self.wall.as_ref()
     }
 
+    /// The operator, if the scenario has one.
     pub fn operator(&self) -> Option<&Operator> {
         self.operator.as_ref()
     }

@@ -89,7 +89,9 @@ pub struct OperatorParams {
 /// How the operator meets the arm.
 #[derive(Debug, Clone, PartialEq)]
 pub enum OperatorMode {
+    /// The hand pushes against the arm.
     Touch(Touch),
+    /// The hand holds the arm and moves it along a path.
     Grasp(Grasp),
 }
 
@@ -200,9 +202,13 @@ fn default_ramp() -> f64 {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PathComponent {
+    /// Direction of the motion (world).
     pub direction: [f64; 3],
+    /// Amplitude (m).
     pub amplitude_m: f64,
+    /// Angular frequency ω (rad/s).
     pub omega_rad_per_s: f64,
+    /// Phase (rad; default 0).
     #[serde(default)]
     pub phase_rad: f64,
     /// When this component starts (s), fading in over the grasp's `ramp_s`; default the
@@ -214,6 +220,7 @@ pub struct PathComponent {
 /// The operator in the physics world.
 #[derive(Debug, Clone)]
 pub struct Operator {
+    /// The operator's scenario parameters.
     pub params: OperatorParams,
     mode: OperatorMode,
     /// Where the hand meets the arm at the start (world, m).

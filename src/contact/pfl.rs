@@ -64,16 +64,19 @@ pub struct ImpactReport {
     pub robot_mass_kg: f64,
     /// The body region's effective mass and spring constant (kg, N/m).
     pub region_mass_kg: f64,
+    /// The body region's spring constant k (N/m).
     pub stiffness_n_per_m: f64,
     /// ISO/TS 15066's peak `v √(μ k)` (N).
     pub predicted_peak_n: f64,
     /// The transient limit the peak is held to (N) and the permissible speed it gives,
     /// `F_transient / √(μ k)` (m/s).
     pub limit_n: f64,
+    /// The permissible speed (m/s).
     pub v_max_m_per_s: f64,
     /// The largest force of the contact, true and as the monitor's sensor read it while it
     /// lasted (N).
     pub peak_n: f64,
+    /// The largest force as the monitor's sensor read it (N).
     pub sensed_peak_n: f64,
     /// How long the first contact lasted (s; to the run's end if it did not end).
     pub duration_s: f64,

@@ -50,9 +50,12 @@ pub struct Trip {
 /// region's ISO/TS 15066 limits; `null`, no monitor; an object, that limit.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum OperatorLimit {
+    /// Absent: the ISO/TS 15066 limits of the operator's body region (default).
     #[default]
     BodyRegion,
+    /// `null`: no monitor of the operator.
     Off,
+    /// An object: that limit.
     Limit(ForceLimit),
 }
 

@@ -82,9 +82,11 @@ fn world_axis_locks(axis: &Unit<Vector3<f64>>) -> Option<LockedAxes> {
 /// The wall in the physics world.
 #[derive(Debug, Clone)]
 pub struct Wall {
+    /// The wall's scenario parameters.
     pub params: WallParams,
     /// The plate's body and collider.
     pub body: RigidBodyHandle,
+    /// The plate's collider.
     pub collider: ColliderHandle,
     /// Distance of the contact point from the hinge axis (m).
     pub radius: f64,

@@ -22,6 +22,7 @@ pub enum Quantization {
 pub struct Encoder {
     /// Link-side angle of one count, 2π/(counts·Gr) (rad).
     pub resolution: f64,
+    /// Rounding of the counts (nearest or truncate).
     pub quantization: Quantization,
     /// Angle at which the count was zeroed (rad; the truncation's origin).
     pub zero: f64,

@@ -31,6 +31,7 @@ pub struct FlexParams {
 /// The rotor of a flexible joint and its spring.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FlexibleJoint {
+    /// Stiffness and damping of the gear.
     pub params: FlexParams,
     /// Reflected rotor inertia J_m (kg m²).
     pub rotor_inertia: f64,

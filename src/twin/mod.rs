@@ -60,8 +60,14 @@ pub const LIMIT_MARGIN: f64 = 0.01;
 /// A problem building the twin.
 #[derive(Debug, thiserror::Error)]
 pub enum TwinError {
+    /// A parameter of the twin (named by `field`) cannot be used.
     #[error("{field}: {reason}")]
-    Invalid { field: String, reason: String },
+    Invalid {
+        /// The parameter.
+        field: String,
+        /// What is wrong with it.
+        reason: String,
+    },
 }
 
 /// The true state of the joints after a step.

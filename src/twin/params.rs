@@ -13,6 +13,7 @@ use crate::twin::motor::Motor;
 /// True parameters of one joint.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TwinJointParams {
+    /// The true motor: torque constant, current limit and gear ratio.
     pub motor: Motor,
     /// Reflected rotor inertia Gr²·J_rotor (kg m²), added to the joint's diagonal inertia.
     pub armature: f64,
@@ -62,6 +63,7 @@ pub struct TwinParams {
     pub gravity_z: f64,
     /// Delay and amplifier between the controller's current and the motor (every joint).
     pub actuator: ActuatorParams,
+    /// Per joint, URDF order.
     pub joints: Vec<TwinJointParams>,
 }
 

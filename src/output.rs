@@ -32,7 +32,7 @@ pub enum OutputError {
     Io {
         /// The output file.
         path: PathBuf,
-        /// What was being done (e.g. "create").
+        /// What failed (e.g. "cannot lock it").
         what: &'static str,
         /// The I/O error.
         #[source]

@@ -1,0 +1,116 @@
+//! The examples of `examples/` run as a user runs them (`cargo test` builds them): a user's
+//! controller on the twin, graded by the same verdict as a built-in one.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+mod common;
+
+/// The built example `name` (beside this test's binary: target/<profile>/examples/).
+fn example(name: &str) -> Command {
+    let exe = std::env::current_exe().expect("the test binary's path");
+    let dir = exe
+        .parent()
+        .and_then(|deps| deps.parent())
+        .expect("target/<profile>/deps");
+    let path: PathBuf = dir.join("examples").join(name);
+    assert!(path.exists(), "{} is built by cargo test", path.display());
+    let mut c = Command::new(path);
+    c.current_dir(common::repo_root());
+    c
+}
+
+/// Runs example `name` with `args`; its stdout (it must exit 0).
+fn run(name: &str, args: &[&str]) -> String {
+    let out = example(name).args(args).output().expect("runs");
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "{name}: exit {:?}\n{stdout}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    stdout
+}
+
+/// The number after `key` on its line of `text`.
+fn number(text: &str, key: &str) -> f64 {
+    let line = text
+        .lines()
+        .find(|l| l.starts_with(key))
+        .unwrap_or_else(|| panic!("no `{key}` in\n{text}"));
+    line[key.len()..]
+        .split_whitespace()
+        .next()
+        .and_then(|x| x.parse().ok())
+        .unwrap_or_else(|| panic!("no number in `{line}`"))
+}
+
+/// The joint rows of the verdict table that grade `objective` (e.g. `whole position`), with
+/// their verdict word.
+fn rows<'t>(text: &'t str, objective: &str) -> Vec<&'t str> {
+    text.lines().filter(|l| l.contains(objective)).collect()
+}
+
+/// Example 1, a PD with gravity and friction feedforward on all six joints, tracks the paper's
+/// position experiment (the PVAI circle, joints 1-3, under its realistic profile) within the
+/// verdict's 5 % on every controlled joint, graded from the twin's truth; the held wrist stays
+/// put. 6 s: the start-up, two PASF periods and a graded second.
+#[test]
+fn a_pd_with_gravity_compensation_passes_the_position_objectives() {
+    let out = run("pd_gravity", &["scenarios/position.json", "6"]);
+    assert!(out.contains("ending: Completed"), "{out}");
+    let graded = rows(&out, "whole position");
+    assert_eq!(graded.len(), 3, "joints 1-3 graded:\n{out}");
+    for row in graded {
+        assert!(row.trim_end().ends_with("pass"), "{row}\n{out}");
+    }
+    // The worst gap between the true angle and the command over the run, start-up included:
+    // below 0.03 rad (1.7°) against the 0.42 rad the forearm sweeps.
+    assert!(number(&out, "max tracking error:") < 0.03, "{out}");
+}
+
+/// Example 2, computed torque from the nominal model under the realistic profile (10 %
+/// inertia and 5 % mass error, flexible gears, a delayed 2 kHz amplifier), passes the same
+/// objectives.
+#[test]
+fn computed_torque_under_the_realistic_profile_passes_the_position_objectives() {
+    let out = run("computed_torque", &["scenarios/position.json", "6"]);
+    assert!(out.contains("ending: Completed"), "{out}");
+    let graded = rows(&out, "whole position");
+    assert_eq!(graded.len(), 3, "joints 1-3 graded:\n{out}");
+    for row in graded {
+        assert!(row.trim_end().ends_with("pass"), "{row}\n{out}");
+    }
+    assert!(number(&out, "max tracking error:") < 0.03, "{out}");
+}
+
+/// A user's controller records the same topics as the scenario's own, each tick (the ticks'
+/// estimates read 0 where the controller has none).
+#[test]
+fn a_users_controller_records_the_same_topics_as_a_built_in_one() {
+    let dir = common::temp_dir("examples-topics");
+    let mine = dir.join("pd.mcap");
+    run(
+        "pd_gravity",
+        &["scenarios/position.json", "0.05", mine.to_str().unwrap()],
+    );
+    let builtin = dir.join("builtin.mcap");
+    let setup =
+        patwin::scenario::Setup::from_file(&common::scenario_path("position"), Some(0.05)).unwrap();
+    patwin::sim::run(setup, patwin::sim::RunOptions::recording(&builtin));
+    let (a, b) = (
+        patwin::record::read::summarize(&mine).unwrap(),
+        patwin::record::read::summarize(&builtin).unwrap(),
+    );
+    assert_eq!(
+        a.topics.keys().collect::<Vec<_>>(),
+        b.topics.keys().collect::<Vec<_>>()
+    );
+    for (topic, t) in &a.topics {
+        assert_eq!(t.message_count, b.count(topic), "{topic}");
+        assert_eq!(t.schema_name, b.topics[topic].schema_name, "{topic}");
+    }
+    assert_eq!(a.count("/joints"), 500);
+    let _ = std::fs::remove_dir_all(&dir);
+}

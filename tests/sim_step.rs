@@ -1,0 +1,73 @@
+//! The step API ([`patwin::sim::Sim`]): stepping a run tick by tick is the run, a caller's
+//! currents are a controller's, and bad input is an error.
+
+mod common;
+
+use patwin::sim::{ArmInput, RunOptions, Sim};
+
+fn setup(seconds: f64) -> patwin::scenario::Setup {
+    patwin::scenario::Setup::from_file(&common::scenario_path("pvaf"), Some(seconds)).unwrap()
+}
+
+/// A PD with gravity compensation on every joint (no velocity: a spring to the command).
+fn spring(input: &ArmInput<'_>, currents: &mut [f64]) {
+    let g = input.model.gravity_torques(input.theta);
+    for (j, i) in currents.iter_mut().enumerate() {
+        let d = &input.joints[j].nominal;
+        let e = input.commands[j].theta_p + input.commands[j].theta_a - input.theta[j];
+        *i = (g[j] + 50.0 * e) / (d.gear_ratio * d.ktn);
+    }
+}
+
+/// `Sim::run` + `finish` is `sim::run`: the same summary (its grades, to the bit).
+#[test]
+fn stepping_to_the_end_is_the_run() {
+    let a = patwin::sim::run(setup(0.3), RunOptions::default());
+    let mut sim = Sim::new(setup(0.3), RunOptions::default());
+    let mut n = 0;
+    while sim.step() {
+        n += 1;
+    }
+    assert_eq!(n, 3000);
+    assert!(sim.is_done() && !sim.step(), "nothing runs after the end");
+    let b = sim.finish();
+    assert_eq!(a.steps, b.steps);
+    assert_eq!(a.ending, b.ending);
+    assert_eq!(
+        serde_json::to_value(&a.estimators).unwrap(),
+        serde_json::to_value(&b.estimators).unwrap()
+    );
+    assert_eq!(a.max_wall_force_n.to_bits(), b.max_wall_force_n.to_bits());
+}
+
+/// The currents a controller writes, handed in through `step_with`, give the same trajectory
+/// to the bit: the loop treats a caller's currents exactly as a controller's.
+#[test]
+fn a_callers_currents_are_a_controllers() {
+    let mut by_controller = Sim::new(setup(0.05), RunOptions::default()).with_controller(spring);
+    let mut by_caller = Sim::new(setup(0.05), RunOptions::default());
+    let mut currents = vec![0.0; 6];
+    while !by_caller.is_done() {
+        // The controller's run steps first; its currents go into the caller's run.
+        by_controller.step();
+        currents.copy_from_slice(by_controller.sensed().currents);
+        assert!(by_caller.step_with(&currents).unwrap());
+        let (a, b) = (by_controller.truth(), by_caller.truth());
+        for (x, y) in a.position.iter().zip(&b.position) {
+            assert_eq!(x.to_bits(), y.to_bits());
+        }
+    }
+    assert_eq!(by_caller.sensed().tick, 500);
+    let err = by_caller.step_with(&[0.0; 5]).unwrap_err();
+    assert_eq!(err.to_string(), "5 currents for a 6-joint arm");
+}
+
+/// `step_n` stops at the end and says how many ticks ran.
+#[test]
+fn step_n_stops_at_the_end() {
+    let mut sim = Sim::new(setup(0.01), RunOptions::default());
+    assert_eq!(sim.step_n(60), 60);
+    assert_eq!(sim.step_n(60), 40);
+    assert_eq!(sim.step_n(1), 0);
+    assert_eq!(sim.finish().steps, 100);
+}

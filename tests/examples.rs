@@ -14,7 +14,12 @@ fn example(name: &str) -> Command {
         .and_then(|deps| deps.parent())
         .expect("target/<profile>/deps");
     let path: PathBuf = dir.join("examples").join(name);
-    assert!(path.exists(), "{} is built by cargo test", path.display());
+    assert!(
+        path.exists(),
+        "{} is missing: `cargo test` builds the examples (`cargo test --test examples` alone \
+         does not: `cargo build --examples` first)",
+        path.display()
+    );
     let mut c = Command::new(path);
     c.current_dir(common::repo_root());
     c
@@ -112,5 +117,41 @@ fn a_users_controller_records_the_same_topics_as_a_built_in_one() {
         assert_eq!(t.schema_name, b.topics[topic].schema_name, "{topic}");
     }
     assert_eq!(a.count("/joints"), 500);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Example 3, PVAF with the user's own separation filter (a comb in place of the PASF), gets
+/// the same verdict table as the scenario's PVAF: the same objectives, all graded from the
+/// truth, and the periodic position within the verdict's 5 % as PVAF's is. 20 s: the start-up,
+/// two periods and six graded seconds (the 36 s event is cut off, for both).
+#[test]
+fn a_comb_filter_pvaf_is_graded_like_pvaf() {
+    let dir = common::temp_dir("examples-comb");
+    let json = dir.join("summary.json");
+    let table = run(
+        "comb_pvaf",
+        &["scenarios/pvaf.json", "20", "", json.to_str().unwrap()],
+    );
+    let comb: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let setup =
+        patwin::scenario::Setup::from_file(&common::scenario_path("pvaf"), Some(20.0)).unwrap();
+    let pvaf = serde_json::to_value(patwin::sim::run(setup, Default::default())).unwrap();
+    let names = |s: &serde_json::Value| -> Vec<String> {
+        s["objectives"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|o| o["name"].as_str().unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(names(&comb), names(&pvaf), "{table}");
+    assert!(!names(&comb).is_empty());
+    for o in comb["objectives"].as_array().unwrap() {
+        assert!(o["graded_s"].as_f64().unwrap() > 5.0, "{o}");
+        if o["name"].as_str().unwrap().contains("periodic position") {
+            assert!(o["relative_rms_error"].as_f64().unwrap() < 0.05, "{o}");
+        }
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

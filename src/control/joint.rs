@@ -311,6 +311,25 @@ impl JointControl {
         Ok(self)
     }
 
+    /// The same controller with a user's own separation filters for the velocity, the
+    /// reaction force and the angle (in that order), built by `make(0)`, `make(1)`, `make(2)`;
+    /// each is filled with the initial angle's steady state and told ρ as the PASF would be.
+    /// A joint without separation (a held joint) stays without.
+    pub fn with_separators(
+        mut self,
+        mut make: impl FnMut(usize) -> Box<dyn super::separator::SeparationFilter>,
+    ) -> Self {
+        if let Some(seps) = &mut self.seps {
+            for (k, s) in seps.iter_mut().enumerate() {
+                let mut custom = make(k);
+                // ρ as the pipeline starts with it (validated in new()).
+                let _ = custom.set_rho(self.rho_now);
+                *s = Separator::Custom(custom);
+            }
+        }
+        self
+    }
+
     /// The control type.
     pub fn control(&self) -> ControlType {
         self.control

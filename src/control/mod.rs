@@ -33,5 +33,5 @@ pub use params::{Gains, JointParams, NominalJoint, PasfParams, Startup};
 pub use pasf::Pasf;
 pub use pasf_high::PasfHigh;
 pub use rtob::Rtob;
-pub use separator::Separator;
+pub use separator::{SeparationFilter, Separator};
 pub use types::ControlType;

@@ -209,7 +209,9 @@ impl ForceLimits {
             let mut limits = HashMap::new();
             // A case without a result has no limit to draw (and may not have built at all).
             for row in rows.iter().filter(|r| has_result(r)) {
-                let s = case_scenario(base, &safety_axes, row);
+                let s = case_scenario(base, &safety_axes, row).map_err(|e| {
+                    anyhow::anyhow!("{}: case {}: {e}", journal.display(), row.case)
+                })?;
                 let l = safety_limits(&s).map_err(|e| {
                     anyhow::anyhow!(
                         "{}: case {}: the scenario with the case's {} does not parse: {e}",
@@ -267,24 +269,29 @@ pub(super) fn has_result(row: &Row) -> bool {
     )
 }
 
-/// The base scenario with a case's values of the `safety` axes (path, scale) written in.
-fn case_scenario(base: &Value, safety_axes: &[(String, bool)], row: &Row) -> Value {
+/// The base scenario with a case's values of the `safety` axes (path, scale) written in; an
+/// error names the axis for a value the case lacks or that does not fit the scenario (a
+/// results table that does not match its manifest), never the base's value in its place.
+fn case_scenario(base: &Value, safety_axes: &[(String, bool)], row: &Row) -> anyhow::Result<Value> {
     let mut s = base.clone();
     for (path, scale) in safety_axes {
-        let (Ok(p), Some(v)) = (FieldPath::parse(path), row.params.get(path)) else {
-            continue;
-        };
+        let p = FieldPath::parse(path).map_err(|e| anyhow::anyhow!("axis {path}: {e}"))?;
+        let v = row
+            .params
+            .get(path)
+            .ok_or_else(|| anyhow::anyhow!("no value of the axis {path}"))?;
         let v = if *scale {
             match (p.get(&s).and_then(Value::as_f64), v.as_f64()) {
                 (Some(b), Some(k)) => Value::from(b * k),
-                _ => continue,
+                _ => anyhow::bail!("axis {path}: {v} does not scale the scenario's value"),
             }
         } else {
             v.clone()
         };
-        let _ = p.set(&mut s, v);
+        p.set(&mut s, v)
+            .map_err(|e| anyhow::anyhow!("axis {path}: {e}"))?;
     }
-    s
+    Ok(s)
 }
 
 /// The transient limits (operator, wall) of a scenario's JSON, with the scenario's defaults

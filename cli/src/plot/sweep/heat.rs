@@ -229,269 +229,416 @@ fn draw_heat(
         y_edges,
     };
 
-    // Title and what the cells show.
-    let panel_w = g.panel_w;
-    let title_size = if text_width(&heat.metric.name, TITLE) + 24 > panel_w {
-        DESC
-    } else {
-        TITLE
+    let panel = Panel {
+        root,
+        study,
+        heat,
+        g,
+        layout: &layout,
+        origin: (ox, oy),
+        frame: (left, top, right, bottom),
     };
-    root.draw(&Text::new(
-        heat.metric.name.clone(),
-        (ox + panel_w / 2, oy + 8),
-        font(title_size).pos(Pos::new(HPos::Center, VPos::Top)),
-    ))?;
-    let mut note = heat.metric.unit().to_string();
-    if heat.per_cell > 1 {
-        let over: Vec<String> = study
-            .others()
-            .iter()
-            .map(|&i| study.axes[i].label.clone())
-            .collect();
-        let worst = format!("{note}; worst of up to {} cases per cell", heat.per_cell);
-        let full = format!("{worst} (over {})", over.join(", "));
-        note = if !over.is_empty() && text_width(&full, TICK) + 16 <= panel_w {
-            full
+    // In this order: later parts draw over earlier ones.
+    panel.title()?;
+    panel.cells()?;
+    panel.grid_and_boundary()?;
+    panel.ticks(grid)?;
+    let x_desc_y = panel.axis_titles(grid)?;
+    panel.colour_bar()?;
+    panel.legend(x_desc_y)?;
+    Ok(layout)
+}
+
+/// One heatmap panel being drawn: where it is and what it shows.
+struct Panel<'p, 'b, 's> {
+    root: &'p Area<'b>,
+    study: &'p Study<'s>,
+    heat: &'p Heat,
+    g: &'p Geometry,
+    layout: &'p HeatmapLayout,
+    /// The panel's top-left corner (px).
+    origin: (i32, i32),
+    /// The cells' frame: left, top, right, bottom (px).
+    frame: (i32, i32, i32, i32),
+}
+
+impl Panel<'_, '_, '_> {
+    /// The title (the metric) and what the cells show.
+    fn title(&self) -> DrawResult<()> {
+        let Panel {
+            root,
+            study,
+            heat,
+            g,
+            ..
+        } = *self;
+        let (ox, oy) = self.origin;
+        let panel_w = g.panel_w;
+        let title_size = if text_width(&heat.metric.name, TITLE) + 24 > panel_w {
+            DESC
         } else {
-            worst
+            TITLE
         };
-    }
-    root.draw(&Text::new(
-        note,
-        (ox + panel_w / 2, oy + 8 + 24),
-        (FONT, TICK)
-            .into_font()
-            .color(&RGBColor(70, 70, 70))
-            .pos(Pos::new(HPos::Center, VPos::Top)),
-    ))?;
-
-    // Cells, with their values written when every value fits in its cell.
-    let min_w = (0..nx)
-        .map(|ix| layout.x_edges[ix + 1] - layout.x_edges[ix])
-        .min()
-        .unwrap_or(0);
-    let min_h = (0..ny)
-        .map(|iy| layout.y_edges[iy] - layout.y_edges[iy + 1])
-        .min()
-        .unwrap_or(0);
-    let write_values = min_h >= 18
-        && heat
-            .cells
-            .iter()
-            .filter_map(|c| c.value)
-            .all(|v| text_width(&compact(v, 2), 12) + 6 <= min_w);
-    for iy in 0..ny {
-        for ix in 0..nx {
-            let c = &heat.cells[iy * nx + ix];
-            let (x0, y0, x1, y1) = layout.cell(ix, iy);
-            if c.cases == 0 {
-                continue; // no case here: background
-            }
-            match c.value {
-                Some(v) => {
-                    let color = viridis(heat.scale.t(v));
-                    root.draw(&Rectangle::new([(x0, y0), (x1, y1)], color.filled()))?;
-                    let text = compact(v, 2);
-                    if write_values {
-                        let ink = if luminance(color) > 0.5 { BLACK } else { WHITE };
-                        root.draw(&Text::new(
-                            text,
-                            ((x0 + x1) / 2, (y0 + y1) / 2),
-                            (FONT, 12)
-                                .into_font()
-                                .color(&ink)
-                                .pos(Pos::new(HPos::Center, VPos::Center)),
-                        ))?;
-                    }
-                }
-                None => {
-                    root.draw(&Rectangle::new([(x0, y0), (x1, y1)], NO_VALUE.filled()))?;
-                    draw_cross(root, (x0, y0, x1, y1))?;
-                }
-            }
-            if c.stops > 0 && x1 - x0 >= 16 && y1 - y0 >= 12 {
-                draw_stop(root, (x1 - 4, y0 + 3))?;
-            }
-        }
-    }
-    // Thin grid between cells.
-    let grid = RGBColor(255, 255, 255).mix(0.6);
-    for &x in &layout.x_edges[1..nx] {
-        root.draw(&PathElement::new(vec![(x, top), (x, bottom)], grid))?;
-    }
-    for &y in &layout.y_edges[1..ny] {
-        root.draw(&PathElement::new(vec![(left, y), (right, y)], grid))?;
-    }
-    // The pass/fail boundary along the cell edges.
-    let fails = |ix: usize, iy: usize| heat.cells[iy * nx + ix].fail;
-    let half = BOUNDARY_WIDTH / 2;
-    for iy in 0..ny {
-        for ix in 0..nx {
-            let Some(a) = fails(ix, iy) else { continue };
-            if ix + 1 < nx
-                && let Some(b) = fails(ix + 1, iy)
-                && a != b
-            {
-                let x = layout.x_edges[ix + 1];
-                let (_, y0, _, y1) = layout.cell(ix, iy);
-                root.draw(&Rectangle::new(
-                    [(x - half, y0 - half), (x + half, y1 + half)],
-                    BOUNDARY.filled(),
-                ))?;
-            }
-            if iy + 1 < ny
-                && let Some(b) = fails(ix, iy + 1)
-                && a != b
-            {
-                let y = layout.y_edges[iy + 1];
-                let (x0, _, x1, _) = layout.cell(ix, iy);
-                root.draw(&Rectangle::new(
-                    [(x0 - half, y - half), (x1 + half, y + half)],
-                    BOUNDARY.filled(),
-                ))?;
-            }
-        }
-    }
-    root.draw(&Rectangle::new(
-        [(left, top), (right, bottom)],
-        RGBColor(90, 90, 90),
-    ))?;
-
-    // Tick labels: the values, at the cell centres.
-    let tick_color = RGBColor(90, 90, 90);
-    for ix in (0..nx).step_by(g.x_every) {
-        let (x0, _, x1, _) = layout.cell(ix, 0);
-        let cx = (x0 + x1) / 2;
-        root.draw(&PathElement::new(
-            vec![(cx, bottom), (cx, bottom + 4)],
-            tick_color,
-        ))?;
-        let style = if g.x_rotated {
-            font(TICK)
-                .transform(FontTransform::Rotate270)
-                .pos(Pos::new(HPos::Right, VPos::Center))
-        } else {
-            font(TICK).pos(Pos::new(HPos::Center, VPos::Top))
-        };
-        root.draw(&Text::new(ax.texts[ix].clone(), (cx, bottom + 7), style))?;
-    }
-    for iy in (0..ny).step_by(g.y_every) {
-        let (_, y0, _, y1) = layout.cell(0, iy);
-        let cy = (y0 + y1) / 2;
-        root.draw(&PathElement::new(
-            vec![(left - 4, cy), (left, cy)],
-            tick_color,
-        ))?;
         root.draw(&Text::new(
-            ay.texts[iy].clone(),
-            (left - 7, cy),
-            font(TICK).pos(Pos::new(HPos::Right, VPos::Center)),
+            heat.metric.name.clone(),
+            (ox + panel_w / 2, oy + 8),
+            font(title_size).pos(Pos::new(HPos::Center, VPos::Top)),
         ))?;
-    }
-    // Axis titles.
-    let x_desc_y = bottom + 8 + g.x_tick_h + 6;
-    root.draw(&Text::new(
-        ax.title(),
-        ((left + right) / 2, x_desc_y),
-        font(DESC).pos(Pos::new(HPos::Center, VPos::Top)),
-    ))?;
-    root.draw(&Text::new(
-        ay.title(),
-        (ox + 12 + 10, (top + bottom) / 2),
-        font(DESC)
-            .transform(FontTransform::Rotate270)
-            .pos(Pos::new(HPos::Center, VPos::Center)),
-    ))?;
-
-    // The colour bar, its ticks and the limit.
-    let bx0 = right + 22;
-    let bx1 = bx0 + 18;
-    for py in top..bottom {
-        let t = (bottom - py) as f64 / (bottom - top).max(1) as f64;
-        root.draw(&Rectangle::new(
-            [(bx0, py), (bx1, py + 1)],
-            viridis(t).filled(),
-        ))?;
-    }
-    root.draw(&Rectangle::new(
-        [(bx0, top), (bx1, bottom)],
-        RGBColor(90, 90, 90),
-    ))?;
-    let bar_y = |v: f64| bottom - (heat.scale.t(v) * (bottom - top) as f64).round() as i32;
-    let mut shown_limits: Vec<f64> = heat
-        .limits
-        .iter()
-        .copied()
-        .filter(|l| heat.scale.contains(*l))
-        .collect();
-    // Limits that differ from case to case (set by the scenario, or by a sweep axis on verdict.threshold): their range, marked at its ends
-    // and joined, one label.
-    let span = shown_limits.len() > 2;
-    if span {
-        let (lo, hi) = shown_limits
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &l| {
-                (a.min(l), b.max(l))
-            });
-        shown_limits = vec![lo, hi];
-    }
-    let limit_ys: Vec<i32> = shown_limits.iter().map(|&l| bar_y(l)).collect();
-    let tick_label = tick_formatter(heat.scale.hi - heat.scale.lo);
-    for v in heat.scale.ticks() {
-        let y = bar_y(v);
-        root.draw(&PathElement::new(vec![(bx1, y), (bx1 + 4, y)], tick_color))?;
-        if limit_ys.iter().any(|ly| (ly - y).abs() < 14) {
-            continue;
+        let mut note = heat.metric.unit().to_string();
+        if heat.per_cell > 1 {
+            let over: Vec<String> = study
+                .others()
+                .iter()
+                .map(|&i| study.axes[i].label.clone())
+                .collect();
+            let worst = format!("{note}; worst of up to {} cases per cell", heat.per_cell);
+            let full = format!("{worst} (over {})", over.join(", "));
+            note = if !over.is_empty() && text_width(&full, TICK) + 16 <= panel_w {
+                full
+            } else {
+                worst
+            };
         }
         root.draw(&Text::new(
-            tick_label(&v),
-            (bx1 + 7, y),
-            font(TICK).pos(Pos::new(HPos::Left, VPos::Center)),
-        ))?;
-    }
-    if span {
-        root.draw(&Rectangle::new(
-            [(bx0 - 5, limit_ys[1]), (bx0 - 3, limit_ys[0])],
-            BOUNDARY.filled(),
-        ))?;
-    }
-    for (k, &y) in limit_ys.iter().enumerate() {
-        root.draw(&Rectangle::new(
-            [(bx0 - 5, y - 1), (bx1 + 5, y + 1)],
-            BOUNDARY.filled(),
-        ))?;
-        if span && k == 0 {
-            continue;
-        }
-        root.draw(&Text::new(
-            if span { "limits" } else { "limit" },
-            (bx1 + 7, y),
+            note,
+            (ox + panel_w / 2, oy + 8 + 24),
             (FONT, TICK)
                 .into_font()
-                .color(&BOUNDARY)
-                .pos(Pos::new(HPos::Left, VPos::Center)),
+                .color(&RGBColor(70, 70, 70))
+                .pos(Pos::new(HPos::Center, VPos::Top)),
         ))?;
+        Ok(())
     }
-    let bar_desc = if heat.scale.log {
-        let u = heat.metric.unit();
-        format!("{}, log scale)", u.strip_suffix(')').unwrap_or(u))
-    } else {
-        heat.metric.unit().to_string()
-    };
-    let bar_desc = if text_width(&bar_desc, DESC) > g.ph + 40 {
-        heat.metric.unit_short().to_string()
-    } else {
-        bar_desc
-    };
-    root.draw(&Text::new(
-        bar_desc,
-        (bx1 + 7 + g.bar_label_w + 10 + 10, (top + bottom) / 2),
-        font(DESC)
-            .transform(FontTransform::Rotate270)
-            .pos(Pos::new(HPos::Center, VPos::Center)),
-    ))?;
 
-    // The legend: the boundary, cells without a value, protective stops.
+    /// The cells, with their values written when every value fits in its cell.
+    fn cells(&self) -> DrawResult<()> {
+        let Panel {
+            root,
+            heat,
+            g,
+            layout,
+            ..
+        } = *self;
+        let (nx, ny) = (g.nx, g.ny);
+        let min_w = (0..nx)
+            .map(|ix| layout.x_edges[ix + 1] - layout.x_edges[ix])
+            .min()
+            .unwrap_or(0);
+        let min_h = (0..ny)
+            .map(|iy| layout.y_edges[iy] - layout.y_edges[iy + 1])
+            .min()
+            .unwrap_or(0);
+        let write_values = min_h >= 18
+            && heat
+                .cells
+                .iter()
+                .filter_map(|c| c.value)
+                .all(|v| text_width(&compact(v, 2), 12) + 6 <= min_w);
+        for iy in 0..ny {
+            for ix in 0..nx {
+                let c = &heat.cells[iy * nx + ix];
+                let (x0, y0, x1, y1) = layout.cell(ix, iy);
+                if c.cases == 0 {
+                    continue; // no case here: background
+                }
+                match c.value {
+                    Some(v) => {
+                        let color = viridis(heat.scale.t(v));
+                        root.draw(&Rectangle::new([(x0, y0), (x1, y1)], color.filled()))?;
+                        let text = compact(v, 2);
+                        if write_values {
+                            let ink = if luminance(color) > 0.5 { BLACK } else { WHITE };
+                            root.draw(&Text::new(
+                                text,
+                                ((x0 + x1) / 2, (y0 + y1) / 2),
+                                (FONT, 12)
+                                    .into_font()
+                                    .color(&ink)
+                                    .pos(Pos::new(HPos::Center, VPos::Center)),
+                            ))?;
+                        }
+                    }
+                    None => {
+                        root.draw(&Rectangle::new([(x0, y0), (x1, y1)], NO_VALUE.filled()))?;
+                        draw_cross(root, (x0, y0, x1, y1))?;
+                    }
+                }
+                if c.stops > 0 && x1 - x0 >= 16 && y1 - y0 >= 12 {
+                    draw_stop(root, (x1 - 4, y0 + 3))?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The thin grid between cells, the pass/fail boundary along the cell edges, the frame.
+    fn grid_and_boundary(&self) -> DrawResult<()> {
+        let Panel {
+            root,
+            heat,
+            g,
+            layout,
+            ..
+        } = *self;
+        let (left, top, right, bottom) = self.frame;
+        let (nx, ny) = (g.nx, g.ny);
+        // Thin grid between cells.
+        let grid = RGBColor(255, 255, 255).mix(0.6);
+        for &x in &layout.x_edges[1..nx] {
+            root.draw(&PathElement::new(vec![(x, top), (x, bottom)], grid))?;
+        }
+        for &y in &layout.y_edges[1..ny] {
+            root.draw(&PathElement::new(vec![(left, y), (right, y)], grid))?;
+        }
+        // The pass/fail boundary along the cell edges.
+        let fails = |ix: usize, iy: usize| heat.cells[iy * nx + ix].fail;
+        let half = BOUNDARY_WIDTH / 2;
+        for iy in 0..ny {
+            for ix in 0..nx {
+                let Some(a) = fails(ix, iy) else { continue };
+                if ix + 1 < nx
+                    && let Some(b) = fails(ix + 1, iy)
+                    && a != b
+                {
+                    let x = layout.x_edges[ix + 1];
+                    let (_, y0, _, y1) = layout.cell(ix, iy);
+                    root.draw(&Rectangle::new(
+                        [(x - half, y0 - half), (x + half, y1 + half)],
+                        BOUNDARY.filled(),
+                    ))?;
+                }
+                if iy + 1 < ny
+                    && let Some(b) = fails(ix, iy + 1)
+                    && a != b
+                {
+                    let y = layout.y_edges[iy + 1];
+                    let (x0, _, x1, _) = layout.cell(ix, iy);
+                    root.draw(&Rectangle::new(
+                        [(x0 - half, y - half), (x1 + half, y + half)],
+                        BOUNDARY.filled(),
+                    ))?;
+                }
+            }
+        }
+        root.draw(&Rectangle::new(
+            [(left, top), (right, bottom)],
+            RGBColor(90, 90, 90),
+        ))?;
+        Ok(())
+    }
+
+    /// Tick labels: the swept values, at the cell centres.
+    fn ticks(&self, grid: Grid) -> DrawResult<()> {
+        let Panel {
+            root,
+            study,
+            g,
+            layout,
+            ..
+        } = *self;
+        let (left, _, _, bottom) = self.frame;
+        let (nx, ny) = (g.nx, g.ny);
+        let (ax, ay) = study.grid_axes(grid);
+        let tick_color = RGBColor(90, 90, 90);
+        for ix in (0..nx).step_by(g.x_every) {
+            let (x0, _, x1, _) = layout.cell(ix, 0);
+            let cx = (x0 + x1) / 2;
+            root.draw(&PathElement::new(
+                vec![(cx, bottom), (cx, bottom + 4)],
+                tick_color,
+            ))?;
+            let style = if g.x_rotated {
+                font(TICK)
+                    .transform(FontTransform::Rotate270)
+                    .pos(Pos::new(HPos::Right, VPos::Center))
+            } else {
+                font(TICK).pos(Pos::new(HPos::Center, VPos::Top))
+            };
+            root.draw(&Text::new(ax.texts[ix].clone(), (cx, bottom + 7), style))?;
+        }
+        for iy in (0..ny).step_by(g.y_every) {
+            let (_, y0, _, y1) = layout.cell(0, iy);
+            let cy = (y0 + y1) / 2;
+            root.draw(&PathElement::new(
+                vec![(left - 4, cy), (left, cy)],
+                tick_color,
+            ))?;
+            root.draw(&Text::new(
+                ay.texts[iy].clone(),
+                (left - 7, cy),
+                font(TICK).pos(Pos::new(HPos::Right, VPos::Center)),
+            ))?;
+        }
+        Ok(())
+    }
+
+    /// The axis titles; the top of the x axis's title (px), below which the legend goes.
+    fn axis_titles(&self, grid: Grid) -> DrawResult<i32> {
+        let Panel { root, study, g, .. } = *self;
+        let (ox, _) = self.origin;
+        let (left, top, right, bottom) = self.frame;
+        let (ax, ay) = study.grid_axes(grid);
+        let x_desc_y = bottom + 8 + g.x_tick_h + 6;
+        root.draw(&Text::new(
+            ax.title(),
+            ((left + right) / 2, x_desc_y),
+            font(DESC).pos(Pos::new(HPos::Center, VPos::Top)),
+        ))?;
+        root.draw(&Text::new(
+            ay.title(),
+            (ox + 12 + 10, (top + bottom) / 2),
+            font(DESC)
+                .transform(FontTransform::Rotate270)
+                .pos(Pos::new(HPos::Center, VPos::Center)),
+        ))?;
+        Ok(x_desc_y)
+    }
+
+    /// The colour bar, its ticks and the limits.
+    fn colour_bar(&self) -> DrawResult<()> {
+        let Panel { root, heat, g, .. } = *self;
+        let (_, top, right, bottom) = self.frame;
+        let tick_color = RGBColor(90, 90, 90);
+        let bx0 = right + 22;
+        let bx1 = bx0 + 18;
+        for py in top..bottom {
+            let t = (bottom - py) as f64 / (bottom - top).max(1) as f64;
+            root.draw(&Rectangle::new(
+                [(bx0, py), (bx1, py + 1)],
+                viridis(t).filled(),
+            ))?;
+        }
+        root.draw(&Rectangle::new(
+            [(bx0, top), (bx1, bottom)],
+            RGBColor(90, 90, 90),
+        ))?;
+        let bar_y = |v: f64| bottom - (heat.scale.t(v) * (bottom - top) as f64).round() as i32;
+        let mut shown_limits: Vec<f64> = heat
+            .limits
+            .iter()
+            .copied()
+            .filter(|l| heat.scale.contains(*l))
+            .collect();
+        // Limits that differ from case to case (set by the scenario, or by a sweep axis on verdict.threshold): their range, marked at its ends
+        // and joined, one label.
+        let span = shown_limits.len() > 2;
+        if span {
+            let (lo, hi) = shown_limits
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &l| {
+                    (a.min(l), b.max(l))
+                });
+            shown_limits = vec![lo, hi];
+        }
+        let limit_ys: Vec<i32> = shown_limits.iter().map(|&l| bar_y(l)).collect();
+        let tick_label = tick_formatter(heat.scale.hi - heat.scale.lo);
+        for v in heat.scale.ticks() {
+            let y = bar_y(v);
+            root.draw(&PathElement::new(vec![(bx1, y), (bx1 + 4, y)], tick_color))?;
+            if limit_ys.iter().any(|ly| (ly - y).abs() < 14) {
+                continue;
+            }
+            root.draw(&Text::new(
+                tick_label(&v),
+                (bx1 + 7, y),
+                font(TICK).pos(Pos::new(HPos::Left, VPos::Center)),
+            ))?;
+        }
+        if span {
+            root.draw(&Rectangle::new(
+                [(bx0 - 5, limit_ys[1]), (bx0 - 3, limit_ys[0])],
+                BOUNDARY.filled(),
+            ))?;
+        }
+        for (k, &y) in limit_ys.iter().enumerate() {
+            root.draw(&Rectangle::new(
+                [(bx0 - 5, y - 1), (bx1 + 5, y + 1)],
+                BOUNDARY.filled(),
+            ))?;
+            if span && k == 0 {
+                continue;
+            }
+            root.draw(&Text::new(
+                if span { "limits" } else { "limit" },
+                (bx1 + 7, y),
+                (FONT, TICK)
+                    .into_font()
+                    .color(&BOUNDARY)
+                    .pos(Pos::new(HPos::Left, VPos::Center)),
+            ))?;
+        }
+        let bar_desc = if heat.scale.log {
+            let u = heat.metric.unit();
+            format!("{}, log scale)", u.strip_suffix(')').unwrap_or(u))
+        } else {
+            heat.metric.unit().to_string()
+        };
+        let bar_desc = if text_width(&bar_desc, DESC) > g.ph + 40 {
+            heat.metric.unit_short().to_string()
+        } else {
+            bar_desc
+        };
+        root.draw(&Text::new(
+            bar_desc,
+            (bx1 + 7 + g.bar_label_w + 10 + 10, (top + bottom) / 2),
+            font(DESC)
+                .transform(FontTransform::Rotate270)
+                .pos(Pos::new(HPos::Center, VPos::Center)),
+        ))?;
+        Ok(())
+    }
+
+    /// The legend below the x axis's title at `x_desc_y` (px).
+    fn legend(&self, x_desc_y: i32) -> DrawResult<()> {
+        let Panel { root, heat, g, .. } = *self;
+        let (ox, _) = self.origin;
+        let (left, _, _, _) = self.frame;
+        let panel_w = g.panel_w;
+        let half = BOUNDARY_WIDTH / 2;
+        let items = legend_items(heat);
+        let mut lx = left;
+        let mut ly = x_desc_y + 20 + 14;
+        for (mark, text) in items {
+            let w = 30 + text_width(&text, TICK) + 18;
+            if lx > left && lx + w > ox + panel_w - 10 {
+                lx = left;
+                ly += 22;
+            }
+            let cy = ly + 8;
+            let tx = match mark {
+                LegendMark::None => lx,
+                LegendMark::Boundary => {
+                    root.draw(&Rectangle::new(
+                        [(lx, cy - half), (lx + 22, cy + half)],
+                        BOUNDARY.filled(),
+                    ))?;
+                    lx + 30
+                }
+                LegendMark::Cross => {
+                    let r = (lx + 2, cy - 8, lx + 20, cy + 8);
+                    root.draw(&Rectangle::new([(r.0, r.1), (r.2, r.3)], NO_VALUE.filled()))?;
+                    draw_cross(root, r)?;
+                    lx + 30
+                }
+                LegendMark::Stop => {
+                    draw_stop(root, (lx + 16, cy - 5))?;
+                    lx + 30
+                }
+            };
+            root.draw(&Text::new(
+                text.clone(),
+                (tx, cy),
+                font(TICK).pos(Pos::new(HPos::Left, VPos::Center)),
+            ))?;
+            lx = tx + text_width(&text, TICK) + 18;
+        }
+        Ok(())
+    }
+}
+
+/// The legend's entries of a heatmap: the boundary (or why there is none), cells without a
+/// value, protective stops.
+fn legend_items(heat: &Heat) -> Vec<(LegendMark, String)> {
     let mut items: Vec<(LegendMark, String)> = Vec::new();
     let unit = heat.metric.unit_short();
     if heat.graded {
@@ -552,43 +699,7 @@ fn draw_heat(
             ),
         ));
     }
-    let mut lx = left;
-    let mut ly = x_desc_y + 20 + 14;
-    for (mark, text) in items {
-        let w = 30 + text_width(&text, TICK) + 18;
-        if lx > left && lx + w > ox + panel_w - 10 {
-            lx = left;
-            ly += 22;
-        }
-        let cy = ly + 8;
-        let tx = match mark {
-            LegendMark::None => lx,
-            LegendMark::Boundary => {
-                root.draw(&Rectangle::new(
-                    [(lx, cy - half), (lx + 22, cy + half)],
-                    BOUNDARY.filled(),
-                ))?;
-                lx + 30
-            }
-            LegendMark::Cross => {
-                let r = (lx + 2, cy - 8, lx + 20, cy + 8);
-                root.draw(&Rectangle::new([(r.0, r.1), (r.2, r.3)], NO_VALUE.filled()))?;
-                draw_cross(root, r)?;
-                lx + 30
-            }
-            LegendMark::Stop => {
-                draw_stop(root, (lx + 16, cy - 5))?;
-                lx + 30
-            }
-        };
-        root.draw(&Text::new(
-            text.clone(),
-            (tx, cy),
-            font(TICK).pos(Pos::new(HPos::Left, VPos::Center)),
-        ))?;
-        lx = tx + text_width(&text, TICK) + 18;
-    }
-    Ok(layout)
+    items
 }
 
 enum LegendMark {

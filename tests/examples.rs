@@ -63,16 +63,20 @@ fn rows<'t>(text: &'t str, objective: &str) -> Vec<&'t str> {
 /// put. 6 s: the start-up, two PASF periods and a graded second.
 #[test]
 fn a_pd_with_gravity_compensation_passes_the_position_objectives() {
-    let out = run("pd_gravity", &["scenarios/position.json", "6"]);
+    passes_position(&run("pd_gravity", &["scenarios/position.json", "6"]));
+}
+
+/// An example's output: it ran to the end, the verdict graded joints 1-3's position and passed
+/// each, and the worst gap between the true angle and the command over the run, start-up
+/// included, is below 0.03 rad (1.7°) against the 0.42 rad the forearm sweeps.
+fn passes_position(out: &str) {
     assert!(out.contains("ending: Completed"), "{out}");
-    let graded = rows(&out, "whole position");
+    let graded = rows(out, "whole position");
     assert_eq!(graded.len(), 3, "joints 1-3 graded:\n{out}");
     for row in graded {
         assert!(row.trim_end().ends_with("pass"), "{row}\n{out}");
     }
-    // The worst gap between the true angle and the command over the run, start-up included:
-    // below 0.03 rad (1.7°) against the 0.42 rad the forearm sweeps.
-    assert!(number(&out, "max tracking error:") < 0.03, "{out}");
+    assert!(number(out, "max tracking error:") < 0.03, "{out}");
 }
 
 /// Example 2, computed torque from the nominal model under the realistic profile (10 %
@@ -80,14 +84,7 @@ fn a_pd_with_gravity_compensation_passes_the_position_objectives() {
 /// objectives.
 #[test]
 fn computed_torque_under_the_realistic_profile_passes_the_position_objectives() {
-    let out = run("computed_torque", &["scenarios/position.json", "6"]);
-    assert!(out.contains("ending: Completed"), "{out}");
-    let graded = rows(&out, "whole position");
-    assert_eq!(graded.len(), 3, "joints 1-3 graded:\n{out}");
-    for row in graded {
-        assert!(row.trim_end().ends_with("pass"), "{row}\n{out}");
-    }
-    assert!(number(&out, "max tracking error:") < 0.03, "{out}");
+    passes_position(&run("computed_torque", &["scenarios/position.json", "6"]));
 }
 
 /// A user's controller records the same topics as the scenario's own, each tick (the ticks'

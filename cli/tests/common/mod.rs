@@ -8,15 +8,8 @@ pub use core::*;
 
 /// Runs the `patwin` binary with `args`; (exit code, stderr).
 pub fn patwin(args: &[&str]) -> (Option<i32>, String) {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_patwin"))
-        .args(args)
-        .current_dir(repo_root())
-        .output()
-        .unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    let (code, _, stderr) = patwin_out(args);
+    (code, stderr)
 }
 
 /// Runs the `patwin` binary with `args`; (exit code, stdout, stderr).

@@ -71,3 +71,49 @@ fn step_n_stops_at_the_end() {
     assert_eq!(sim.step_n(1), 0);
     assert_eq!(sim.finish().steps, 100);
 }
+
+/// A controller outside the loop that reads what `Sim` exposes between ticks (the encoder
+/// angles of `sensed`, the coming tick's commands of `upcoming_commands`, the nominal model of
+/// the setup) and hands its currents to `step_with` runs the same trajectory, to the bit, as
+/// the same law inside the loop: the Python bindings' controllers rest on this.
+#[test]
+fn a_controller_outside_the_loop_sees_what_one_inside_sees() {
+    let mut inside = Sim::new(setup(0.05), RunOptions::default()).with_controller(spring);
+    let mut outside = Sim::new(setup(0.05), RunOptions::default());
+    let mut currents = vec![0.0; 6];
+    while !outside.is_done() {
+        let commands = outside.upcoming_commands().to_vec();
+        let theta = outside.sensed().theta.to_vec();
+        let g = outside.setup().model().gravity_torques(&theta);
+        for (j, i) in currents.iter_mut().enumerate() {
+            let d = &outside.setup().joint_params()[j].nominal;
+            let e = commands[j].theta_p + commands[j].theta_a - theta[j];
+            *i = (g[j] + 50.0 * e) / (d.gear_ratio * d.ktn);
+        }
+        // Evaluating them twice changes nothing.
+        assert_eq!(outside.upcoming_commands(), &commands[..]);
+        assert!(outside.step_with(&currents).unwrap());
+        assert!(inside.step());
+        for (x, y) in inside.truth().position.iter().zip(&outside.truth().position) {
+            assert_eq!(x.to_bits(), y.to_bits());
+        }
+    }
+    let (a, b) = (inside.finish(), outside.finish());
+    assert_eq!(a.steps, 500);
+    assert_eq!(
+        serde_json::to_value(&a.objectives).unwrap(),
+        serde_json::to_value(&b.objectives).unwrap()
+    );
+}
+
+/// `interrupt` ends the run as Ctrl-C does: nothing runs after it, the ending says so.
+#[test]
+fn interrupt_ends_the_run() {
+    let mut sim = Sim::new(setup(0.01), RunOptions::default());
+    assert_eq!(sim.step_n(10), 10);
+    sim.interrupt();
+    assert!(sim.is_done() && !sim.step());
+    let summary = sim.finish();
+    assert_eq!(summary.steps, 10);
+    assert_eq!(summary.ending, patwin::sim::Ending::Interrupted);
+}

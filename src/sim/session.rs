@@ -28,7 +28,8 @@ pub struct Sensed<'a> {
     pub theta: &'a [f64],
     /// The current references of the last tick (A).
     pub currents: &'a [f64],
-    /// The scenario's commands at the last tick's sample.
+    /// The scenario's commands at the last tick's sample (the coming tick's once
+    /// [`Sim::upcoming_commands`] has evaluated them).
     pub commands: &'a [Commands],
     /// The controller's per-joint outputs of the last tick (its estimates).
     pub ticks: &'a [JointTick],
@@ -94,6 +95,8 @@ pub struct Sim<'a> {
     costs: Vec<[f32; 3]>,
     ending: Ending,
     opened: bool,
+    /// The coming tick's commands are already evaluated ([`Sim::upcoming_commands`]).
+    sensed_ahead: bool,
     steps: u64,
     steps_total: u64,
     tf_every: u64,
@@ -149,6 +152,7 @@ impl<'a> Sim<'a> {
             costs: Vec::new(),
             ending: Ending::Completed,
             opened: false,
+            sensed_ahead: false,
             steps: 0,
             started: Instant::now(),
         }
@@ -195,6 +199,31 @@ impl<'a> Sim<'a> {
             currents: &self.st.currents,
             commands: self.st.commands(),
             ticks: &self.st.ticks,
+        }
+    }
+
+    /// The scenario's commands for the coming tick, per joint: what its controller gets
+    /// ([`ArmInput::commands`](crate::sim::ArmInput)), for a caller that computes the currents
+    /// itself and hands them to [`Sim::step_with`] ([`Sim::sensed`]'s `commands` are the last
+    /// tick's until this is called, then these). They are evaluated once: the tick uses them,
+    /// so calling this changes nothing of the run. A command that cannot be evaluated (a tool
+    /// path out of reach) ends the run as the tick would (`Failed`); the last ones are returned.
+    pub fn upcoming_commands(&mut self) -> &[Commands] {
+        if !self.sensed_ahead && !self.is_done() {
+            match self.st.sense(&mut self.setup) {
+                Ok(()) => self.sensed_ahead = true,
+                Err(e) => self.ending = e,
+            }
+        }
+        self.st.commands()
+    }
+
+    /// Marks the run as interrupted (Ctrl-C): nothing runs after it and the summary's ending
+    /// is `Interrupted`, as for [`crate::sim::RunOptions::interrupt`] under [`Sim::run`]. A
+    /// run that had already diverged or failed keeps that ending.
+    pub fn interrupt(&mut self) {
+        if !matches!(self.ending, Ending::Diverged(_) | Ending::Failed(_)) {
+            self.ending = Ending::Interrupted;
         }
     }
 
@@ -285,7 +314,9 @@ impl<'a> Sim<'a> {
         let k = self.steps;
         let (setup, st) = (&mut self.setup, &mut self.st);
         let t0 = Instant::now();
-        if let Err(e) = st.sense(setup) {
+        if !std::mem::take(&mut self.sensed_ahead)
+            && let Err(e) = st.sense(setup)
+        {
             self.ending = e;
             return false;
         }

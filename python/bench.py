@@ -13,12 +13,15 @@ No recording (out=None), scenarios/position.json by default. Prints:
 - the built-in controller's, for reference (`run()`).
 """
 
+import os
 import sys
 import time
 
 import numpy as np
 
-import patwin
+# The installed package, not the source folder patwin/ beside this script.
+sys.path = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirname(os.path.abspath(__file__))]
+import patwin  # noqa: E402
 
 PATH = sys.argv[1] if len(sys.argv) > 1 else "scenarios/position.json"
 SECONDS = float(sys.argv[2]) if len(sys.argv) > 2 else 2.0

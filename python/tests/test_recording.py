@@ -3,8 +3,7 @@ controller recorded by `patwin run`; Ctrl-C in `step_n`, and dropping the object
 
 import gc
 import os
-import signal
-import threading
+import subprocess
 
 import numpy as np
 import pytest
@@ -47,13 +46,14 @@ def test_ctrl_c_in_step_n_finalizes_the_recording(tmp_path):
     out = tmp_path / "interrupted.mcap"
     sim = patwin.Sim(scenario("pvaf"), duration=30.0, out=str(out))
     sim.step_n(10)
-    timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
-    timer.start()
+    # Sent by another process (a thread of this one could not run: step_n holds the GIL), as
+    # a terminal's Ctrl-C is.
+    killer = subprocess.Popen(["sh", "-c", f"sleep 0.5; kill -INT {os.getpid()}"])
     try:
         with pytest.raises(KeyboardInterrupt):
             sim.step_n(300_000)
     finally:
-        timer.cancel()
+        killer.wait()
     summary = sim.summary()
     assert summary["ending"] == {"kind": "interrupted"}
     assert 10 < summary["steps"] < 300_000

@@ -94,7 +94,12 @@ fn a_controller_outside_the_loop_sees_what_one_inside_sees() {
         assert_eq!(outside.upcoming_commands(), &commands[..]);
         assert!(outside.step_with(&currents).unwrap());
         assert!(inside.step());
-        for (x, y) in inside.truth().position.iter().zip(&outside.truth().position) {
+        for (x, y) in inside
+            .truth()
+            .position
+            .iter()
+            .zip(&outside.truth().position)
+        {
             assert_eq!(x.to_bits(), y.to_bits());
         }
     }

@@ -130,7 +130,9 @@ impl Setup {
     }
 
     /// One controller per joint, URDF order: the controlled ones run the scenario's control,
-    /// the others hold the initial posture by position control.
+    /// the others hold the initial posture by position control. A [`crate::sim::Sim`] built
+    /// from this setup moves them into its built-in controller ([`crate::sim::JointLaws`]):
+    /// empty from then on.
     pub fn controllers(&self) -> &[JointControl] {
         &self.controllers
     }

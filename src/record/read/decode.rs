@@ -1,5 +1,5 @@
 //! Decoding the custom topics into [`Table`]s in one pass: this thread reads the file and
-//! copies the wanted messages out in batches; [`DECODERS`] threads decode them by field name
+//! copies the wanted messages out in batches; `DECODERS` threads decode them by field name
 //! through the schema stored in the file.
 
 use std::collections::HashMap;

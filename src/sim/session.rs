@@ -65,15 +65,21 @@ pub struct WrongCurrents {
 /// ```
 /// use patwin::sim::{ArmInput, Sim};
 ///
-/// let pd = |input: &ArmInput<'_>, currents: &mut [f64]| {
+/// let mut last: Vec<f64> = Vec::new();
+/// let pd = move |input: &ArmInput<'_>, currents: &mut [f64]| {
 ///     let tau_g = input.model.gravity_torques(input.theta);
+///     if last.is_empty() {
+///         last = input.theta.to_vec();
+///     }
+///     let (kp, kd) = (400.0, 1.0); // N m/rad, N m s/rad
 ///     for j in 0..currents.len() {
-///         let (kp, kd) = (400.0, 40.0); // N m/rad, N m s/rad
-///         let e = input.commands[j].theta_p - input.theta[j];
-///         let v = 0.0; // no velocity estimate in this sketch
+///         let c = &input.commands[j];
+///         let e = c.theta_p + c.theta_a - input.theta[j];
+///         let v = (input.theta[j] - last[j]) / input.ts; // backward difference (rad/s)
 ///         let drive = &input.joints[j].nominal;
 ///         currents[j] = (tau_g[j] + kp * e - kd * v) / (drive.gear_ratio * drive.ktn);
 ///     }
+///     last.copy_from_slice(input.theta);
 /// };
 /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/position.json");
 /// let mut sim = Sim::from_file(path.as_ref(), Some(0.1))?.with_controller(pd);

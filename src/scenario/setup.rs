@@ -207,7 +207,7 @@ fn assemble(
     let mut model = robot.model.clone();
     check_nominal_scales(s, b);
     model.scale_masses(s.nominal.mass_scale);
-    let controlled = controlled_joints(s, &robot.description, b)?;
+    let controlled = controlled_joints(s, &robot, b)?;
     // Inertias of the hold's default Jn: the scaled model, before the realism block's mass
     // errors (those reach the gravity model; the nominal inertias carry the inertia error).
     let diag = model.mass_matrix_diagonal(&robot.q0);
@@ -389,14 +389,14 @@ fn check_nominal_scales(s: &Scenario, b: &mut Problems<'_>) {
 /// `control.joints` as indices of the robot's joints, each once.
 fn controlled_joints(
     s: &Scenario,
-    description: &RobotDescription,
+    robot: &RobotBlock,
     b: &Problems<'_>,
 ) -> Result<Vec<usize>, ScenarioError> {
     let joints = &s.control.joints;
     if joints.is_empty() {
         return Err(b.err("control.joints", "at least one joint".into()));
     }
-    let names: Vec<&str> = description.joints.iter().map(|j| j.name.as_str()).collect();
+    let (description, names) = (&robot.description, &robot.names);
     let mut controlled = Vec::new();
     for (k, name) in joints.iter().enumerate() {
         let j = names.iter().position(|x| x == name).ok_or_else(|| {

@@ -114,10 +114,7 @@ impl<'a> Sim<'a> {
     /// Reads and builds the scenario at `path` ([`Setup::from_file`]); `duration` (s)
     /// overrides its duration.
     pub fn from_file(path: &Path, duration: Option<f64>) -> Result<Sim<'a>, ScenarioError> {
-        Ok(Sim::new(
-            Setup::from_file(path, duration)?,
-            RunOptions::default(),
-        ))
+        Self::from_file_as(path, duration, None)
     }
 
     /// As [`Sim::from_file`], under the realism profile `realism` instead of the scenario's

@@ -7,7 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::results::{Agg, Force, Grid, Kind, Metric, Study, limits_text, missing_note};
+use super::results::{Agg, AxisInfo, Force, Grid, Kind, Metric, Study, limits_text, missing_note};
 use super::{BOUNDARY, BOUNDARY_WIDTH, HeatmapLayout, NO_VALUE};
 use crate::plot::axis::{Scale, compact, font, luminance, text_width, tick_formatter, viridis};
 use crate::plot::render::{self, FONT};
@@ -64,6 +64,9 @@ impl Heat {
 }
 
 type Area<'b> = DrawingArea<BitMapBackend<'b>, Shift>;
+
+/// The ticks' and the frames' grey.
+const TICK_GREY: RGBColor = RGBColor(90, 90, 90);
 
 const TICK: u32 = 13;
 const TITLE: u32 = 17;
@@ -235,6 +238,7 @@ fn draw_heat(
         heat,
         g,
         layout: &layout,
+        axes: (ax, ay),
         origin: (ox, oy),
         frame: (left, top, right, bottom),
     };
@@ -242,8 +246,8 @@ fn draw_heat(
     panel.title()?;
     panel.cells()?;
     panel.grid_and_boundary()?;
-    panel.ticks(grid)?;
-    let x_desc_y = panel.axis_titles(grid)?;
+    panel.ticks()?;
+    let x_desc_y = panel.axis_titles()?;
     panel.colour_bar()?;
     panel.legend(x_desc_y)?;
     Ok(layout)
@@ -256,6 +260,8 @@ struct Panel<'p, 'b, 's> {
     heat: &'p Heat,
     g: &'p Geometry,
     layout: &'p HeatmapLayout,
+    /// The swept axes along x and y.
+    axes: (&'p AxisInfo, &'p AxisInfo),
     /// The panel's top-left corner (px).
     origin: (i32, i32),
     /// The cells' frame: left, top, right, bottom (px).
@@ -420,26 +426,19 @@ impl Panel<'_, '_, '_> {
                 }
             }
         }
-        root.draw(&Rectangle::new(
-            [(left, top), (right, bottom)],
-            RGBColor(90, 90, 90),
-        ))?;
+        root.draw(&Rectangle::new([(left, top), (right, bottom)], TICK_GREY))?;
         Ok(())
     }
 
     /// Tick labels: the swept values, at the cell centres.
-    fn ticks(&self, grid: Grid) -> DrawResult<()> {
+    fn ticks(&self) -> DrawResult<()> {
         let Panel {
-            root,
-            study,
-            g,
-            layout,
-            ..
+            root, g, layout, ..
         } = *self;
         let (left, _, _, bottom) = self.frame;
         let (nx, ny) = (g.nx, g.ny);
-        let (ax, ay) = study.grid_axes(grid);
-        let tick_color = RGBColor(90, 90, 90);
+        let (ax, ay) = self.axes;
+        let tick_color = TICK_GREY;
         for ix in (0..nx).step_by(g.x_every) {
             let (x0, _, x1, _) = layout.cell(ix, 0);
             let cx = (x0 + x1) / 2;
@@ -473,11 +472,11 @@ impl Panel<'_, '_, '_> {
     }
 
     /// The axis titles; the top of the x axis's title (px), below which the legend goes.
-    fn axis_titles(&self, grid: Grid) -> DrawResult<i32> {
-        let Panel { root, study, g, .. } = *self;
+    fn axis_titles(&self) -> DrawResult<i32> {
+        let Panel { root, g, .. } = *self;
         let (ox, _) = self.origin;
         let (left, top, right, bottom) = self.frame;
-        let (ax, ay) = study.grid_axes(grid);
+        let (ax, ay) = self.axes;
         let x_desc_y = bottom + 8 + g.x_tick_h + 6;
         root.draw(&Text::new(
             ax.title(),
@@ -498,7 +497,7 @@ impl Panel<'_, '_, '_> {
     fn colour_bar(&self) -> DrawResult<()> {
         let Panel { root, heat, g, .. } = *self;
         let (_, top, right, bottom) = self.frame;
-        let tick_color = RGBColor(90, 90, 90);
+        let tick_color = TICK_GREY;
         let bx0 = right + 22;
         let bx1 = bx0 + 18;
         for py in top..bottom {
@@ -508,10 +507,7 @@ impl Panel<'_, '_, '_> {
                 viridis(t).filled(),
             ))?;
         }
-        root.draw(&Rectangle::new(
-            [(bx0, top), (bx1, bottom)],
-            RGBColor(90, 90, 90),
-        ))?;
+        root.draw(&Rectangle::new([(bx0, top), (bx1, bottom)], TICK_GREY))?;
         let bar_y = |v: f64| bottom - (heat.scale.t(v) * (bottom - top) as f64).round() as i32;
         let mut shown_limits: Vec<f64> = heat
             .limits

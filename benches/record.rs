@@ -63,6 +63,7 @@ fn config(name: &str, controlled: usize, capacity: usize) -> RecorderConfig {
             arc_radius_m: Some(0.4),
             has_operator: false,
             has_wall: true,
+            signals: Vec::new(),
         },
         channel_capacity: capacity,
     }
@@ -78,6 +79,7 @@ fn tick(i: u64, controlled: usize) -> Tick {
     let a = |k: usize, n: usize| (0..n).map(|j| s(k, j)).collect::<Values>();
     let c = controlled;
     Tick {
+        signals: Default::default(),
         time_ns: i * TS_NS,
         joints: JointsSample {
             position: a(0, N_JOINTS),

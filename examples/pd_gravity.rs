@@ -7,14 +7,16 @@
 //! reference I = τ / (Gr·Ktn) saturated at the drive's nominal limit. Without the friction
 //! feedforward the forearm's dry friction alone holds it about 0.09 rad off its command. The scenario's
 //! commands, the truth grader, the verdict, the safety monitor and the recording are the
-//! twin's, exactly as for a built-in control.
+//! twin's, exactly as for a built-in control. The controller also records its own signals, the
+//! position error and the velocity estimate of each joint, as the topic `/signals`
+//! ([`ArmController::signals`]): Foxglove plots them by name.
 //!
 //! ```text
 //! cargo run --release --example pd_gravity -- scenarios/position.json 5 runs/pd.mcap
 //! ```
 
 use patwin::control::{JointTick, PseudoDerivative};
-use patwin::sim::{ArmController, ArmInput, Sim};
+use patwin::sim::{ArmController, ArmInput, SignalSpec, Sim};
 
 /// Stiffness and damping per unit of inertia: kp = ω², kd = 2ζω with ω = 30 rad/s, ζ = 1
 /// (s⁻², s⁻¹).
@@ -26,6 +28,11 @@ const G_VELOCITY: f64 = 2000.0;
 /// The PD with gravity compensation.
 pub struct PdGravity {
     velocity: Vec<PseudoDerivative>,
+    /// The joints' names (for the signals' names).
+    names: Vec<String>,
+    /// Per joint, this tick's position error θ_cmd − θ (rad) and velocity estimate v̂ (rad/s).
+    error: Vec<f64>,
+    v_hat: Vec<f64>,
 }
 
 impl ArmController for PdGravity {
@@ -47,7 +54,28 @@ impl ArmController for PdGravity {
                 + inertia[j] * (KP * (c.theta_p + c.theta_a - theta) + KD * (c.v_p + c.v_a - v));
             currents[j] = (tau / (drive.gear_ratio * drive.ktn))
                 .clamp(-drive.current_limit, drive.current_limit);
+            self.error[j] = c.theta_p + c.theta_a - theta;
+            self.v_hat[j] = v;
         }
+    }
+
+    /// `e_<joint>` (rad) and `v_<joint>` (rad/s) for each joint: `/signals`.
+    fn signals(&self) -> Vec<SignalSpec> {
+        let errors = self
+            .names
+            .iter()
+            .map(|n| SignalSpec::new(format!("e_{n}"), "rad"));
+        let speeds = self
+            .names
+            .iter()
+            .map(|n| SignalSpec::new(format!("v_{n}"), "rad/s"));
+        errors.chain(speeds).collect()
+    }
+
+    fn write_signals(&self, values: &mut [f64]) {
+        let (e, v) = values.split_at_mut(self.error.len());
+        e.copy_from_slice(&self.error);
+        v.copy_from_slice(&self.v_hat);
     }
 }
 
@@ -59,11 +87,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let seconds = args.get(2).map(|s| s.parse::<f64>()).transpose()?;
     let mut sim = Sim::from_file(scenario.as_ref(), seconds)?;
     let ts = sim.setup().scenario().ts_s;
-    let joints = sim.setup().description().dof();
+    let names: Vec<String> = (sim.setup().description().joints.iter())
+        .map(|j| j.name.clone())
+        .collect();
+    let joints = names.len();
     let pd = PdGravity {
         velocity: (0..joints)
             .map(|_| PseudoDerivative::new(G_VELOCITY, ts))
             .collect::<Result<_, _>>()?,
+        names,
+        error: vec![0.0; joints],
+        v_hat: vec![0.0; joints],
     };
     sim = sim.with_controller(pd);
     if let Some(out) = args.get(3) {

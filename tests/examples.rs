@@ -152,3 +152,73 @@ fn a_comb_filter_pvaf_is_graded_like_pvaf() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Example 1's own signals reach the recording as `/signals` (`patwin.ControllerSignals`):
+/// the names and units it declared, one message per tick, and values that are what it
+/// computed. Its position error `e_<joint>` is the command minus the encoder angle, which the
+/// recording carries independently (`/command`, and `/pa`'s encoder angle for a controller
+/// that writes no estimates), so the two must agree to the bit on every controlled joint and
+/// tick. A built-in run declares nothing and has no such channel.
+#[test]
+fn a_controller_s_named_signals_are_recorded_as_their_own_topic() {
+    use patwin::record::read_recording;
+    let dir = common::temp_dir("example-signals");
+    let out = dir.join("pd.mcap");
+    run(
+        "pd_gravity",
+        &["scenarios/position.json", "0.3", out.to_str().unwrap()],
+    );
+    let rec = read_recording(&out, &["/signals", "/pa", "/command"]).unwrap();
+    let signals = rec.table("/signals").expect("a /signals topic");
+    assert_eq!(signals.schema_name, "patwin.ControllerSignals");
+    let joints = [
+        "joint_1_s",
+        "joint_2_l",
+        "joint_3_u",
+        "joint_4_r",
+        "joint_5_b",
+        "joint_6_t",
+    ];
+    let names: Vec<String> = joints
+        .iter()
+        .map(|j| format!("e_{j}"))
+        .chain(joints.iter().map(|j| format!("v_{j}")))
+        .collect();
+    assert_eq!(signals.labels["name"], names);
+    let units: Vec<&str> = [["rad"; 6], ["rad/s"; 6]].concat();
+    assert_eq!(signals.labels["unit"], units);
+    let pa = rec.table("/pa").unwrap();
+    assert_eq!(signals.len(), 3000, "one message per tick of 0.3 s");
+    assert_eq!(signals.time_ns, pa.time_ns);
+    let value = signals.column("value").unwrap();
+    assert_eq!(value.width, 12);
+    let command = rec.table("/command").unwrap();
+    let controlled = &pa.labels["joint"];
+    assert_eq!(controlled, &["joint_1_s", "joint_2_l", "joint_3_u"]);
+    let (p, a) = (
+        command.column("position_periodic").unwrap(),
+        command.column("position_aperiodic").unwrap(),
+    );
+    let theta = pa.column("position").unwrap();
+    for i in 0..signals.len() {
+        for (k, name) in controlled.iter().enumerate() {
+            let j = joints.iter().position(|n| n == name).unwrap();
+            let e = p.row(i)[k] + a.row(i)[k] - theta.row(i)[k];
+            assert_eq!(value.row(i)[j], e, "e_{name} at message {i}");
+        }
+    }
+    // The velocity estimates are a pseudo-derivative of a moving arm: not all zero.
+    assert!((0..signals.len()).any(|i| value.row(i)[6..].iter().any(|v| v.abs() > 1e-3)));
+
+    // The built-in control of the same scenario has no `/signals` channel.
+    let builtin = dir.join("builtin.mcap");
+    let mut sim = patwin::sim::Sim::from_file(&common::scenario_path("position"), Some(0.01))
+        .unwrap()
+        .recording(&builtin);
+    sim.run();
+    assert!(sim.signals().is_empty());
+    sim.finish();
+    let summary = patwin::record::summarize(&builtin).unwrap();
+    assert_eq!(summary.count("/signals"), 0);
+    assert!(summary.count("/pa") > 0);
+}

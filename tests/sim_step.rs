@@ -122,3 +122,44 @@ fn interrupt_ends_the_run() {
     assert_eq!(summary.steps, 10);
     assert_eq!(summary.ending, patwin::sim::Ending::Interrupted);
 }
+
+/// A caller that computes the currents itself declares its own signals (`with_signals`) and
+/// hands their values with each tick's currents (`step_with_signals`): they are recorded as
+/// `/signals`, tick by tick, with the declared names and units. The wrong number of values is
+/// an error that names both counts, and nothing runs.
+#[test]
+fn a_callers_signals_are_recorded_tick_by_tick() {
+    use patwin::record::read_recording;
+    use patwin::sim::SignalSpec;
+    let out = common::temp_dir("sim-signals").join("caller.mcap");
+    let mut sim = Sim::new(setup(0.01), RunOptions::default())
+        .with_signals(vec![
+            SignalSpec::new("tick", "-"),
+            SignalSpec::new("i_1", "A"),
+        ])
+        .recording(&out);
+    assert_eq!(sim.signals().len(), 2);
+    let err = sim.step_with_signals(&[0.0; 6], &[1.0]).unwrap_err();
+    assert_eq!(err.to_string(), "1 signal values for 2 declared signals");
+    assert_eq!(sim.sensed().tick, 0, "nothing ran");
+    let mut k = 0.0;
+    while !sim.is_done() {
+        let i1 = 0.01 * k;
+        assert!(
+            sim.step_with_signals(&[i1, 0.0, 0.0, 0.0, 0.0, 0.0], &[k, i1])
+                .unwrap()
+        );
+        k += 1.0;
+    }
+    sim.finish();
+    let rec = read_recording(&out, &["/signals", "/joints"]).unwrap();
+    let s = rec.table("/signals").unwrap();
+    assert_eq!(s.labels["name"], ["tick", "i_1"]);
+    assert_eq!(s.labels["unit"], ["-", "A"]);
+    assert_eq!(s.len(), 100);
+    assert_eq!(s.time_ns, rec.table("/joints").unwrap().time_ns);
+    let v = s.column("value").unwrap();
+    for i in 0..s.len() {
+        assert_eq!(v.row(i), [i as f64, 0.01 * i as f64]);
+    }
+}

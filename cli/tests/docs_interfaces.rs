@@ -7,7 +7,7 @@ mod common;
 
 use std::collections::BTreeMap;
 
-use patwin::record::schema::{Command, Contact, FieldDocs, Joints, Pa, Task};
+use patwin::record::schema::{Command, Contact, ControllerSignals, FieldDocs, Joints, Pa, Task};
 
 fn contract() -> String {
     std::fs::read_to_string(concat!(
@@ -108,6 +108,7 @@ fn the_topic_table_gives_every_field_its_schema_unit() {
     check::<Command>("/command", &table);
     check::<Task>("/task", &table);
     check::<Contact>("/contact", &table);
+    check::<ControllerSignals>("/signals", &table);
 }
 
 #[test]

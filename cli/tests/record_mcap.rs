@@ -92,6 +92,7 @@ fn config(name: &str, capacity: usize) -> RecorderConfig {
             arc_radius_m: Some(0.375),
             has_operator: true,
             has_wall: true,
+            signals: Vec::new(),
         },
         channel_capacity: capacity,
     }
@@ -127,6 +128,7 @@ fn tick(i: u64, tf_every: u64) -> Tick {
     let nj = JOINTS.len();
     let nc = CONTROLLED.len();
     Tick {
+        signals: Default::default(),
         time_ns: i * TS_NS,
         joints: JointsSample {
             position: arr(i, 0, nj),

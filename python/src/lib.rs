@@ -9,13 +9,13 @@
 
 use std::path::PathBuf;
 
-use numpy::{PyArray1, PyReadonlyArray1};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use patwin::scenario::Profile;
-use patwin::sim::Sim;
+use patwin::sim::{SignalSpec, Sim, WrongCurrents};
 
 pyo3::create_exception!(
     _patwin,
@@ -31,9 +31,11 @@ const SIGNAL_EVERY: u64 = 1000;
 
 /// A run of a scenario, one tick at a time (patwin's `Sim`).
 ///
-/// `Sim(scenario, realism=None, out=None, duration=None)`: `scenario` is the JSON file,
-/// `realism` None (the scenario's own `realism` block), "ideal" or "realistic", `out` the MCAP
-/// recording (None: none), `duration` (s) overrides the scenario's.
+/// `Sim(scenario, realism=None, out=None, duration=None, signals=None)`: `scenario` is the
+/// JSON file, `realism` None (the scenario's own `realism` block), "ideal" or "realistic",
+/// `out` the MCAP recording (None: none), `duration` (s) overrides the scenario's, `signals` a
+/// list of `(name, unit)` the caller's controller records as `/signals` (their values go with
+/// the currents: `step(currents, signals)`).
 #[pyclass(unsendable, module = "patwin._patwin", name = "Sim")]
 struct PySim {
     /// None once finished (`summary`, `close`, an interrupt in `step_n`).
@@ -42,8 +44,11 @@ struct PySim {
     summary: Option<Py<PyAny>>,
     joints: usize,
     ts: f64,
-    /// Reused buffer for currents given as a list.
+    /// The caller's currents of the coming ticks (A).
     buf: Vec<f64>,
+    /// The caller's values of the declared signals, and whether the last call gave any.
+    signal_buf: Vec<f64>,
+    signals_given: bool,
 }
 
 fn closed() -> PyErr {
@@ -69,22 +74,66 @@ impl PySim {
         self.sim.as_ref().ok_or_else(closed)
     }
 
-    /// One tick: with `currents` (a float64 numpy array, or any sequence of numbers) or the
-    /// scenario's controller.
-    fn tick(&mut self, currents: Option<&Bound<'_, PyAny>>) -> PyResult<bool> {
-        let sim = self.sim.as_mut().ok_or_else(closed)?;
-        let Some(obj) = currents else {
-            return Ok(sim.step());
-        };
-        let result = if let Ok(arr) = obj.extract::<PyReadonlyArray1<'_, f64>>()
+    /// Numbers from `obj` (a float64 numpy array, or any sequence of numbers) into `buf`.
+    fn numbers(obj: &Bound<'_, PyAny>, buf: &mut Vec<f64>) -> PyResult<()> {
+        buf.clear();
+        if let Ok(arr) = obj.extract::<PyReadonlyArray1<'_, f64>>()
             && let Ok(slice) = arr.as_slice()
         {
-            sim.step_with(slice)
+            buf.extend_from_slice(slice);
         } else {
-            self.buf = obj.extract::<Vec<f64>>()?;
-            sim.step_with(&self.buf)
+            buf.extend(obj.extract::<Vec<f64>>()?);
+        }
+        Ok(())
+    }
+
+    /// The caller's currents (and signal values) of the coming ticks, into `self.buf` and
+    /// `self.signal_buf`: false when the scenario's controller is to run. Signal values without
+    /// currents are a ValueError (the scenario's controller declares no signals).
+    fn take_inputs(
+        &mut self,
+        currents: Option<&Bound<'_, PyAny>>,
+        signals: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<bool> {
+        let Some(obj) = currents else {
+            if signals.is_some() {
+                return Err(PyValueError::new_err(
+                    "signals need currents: the scenario's own controller records no signals",
+                ));
+            }
+            return Ok(false);
         };
-        result.map_err(|e| PyValueError::new_err(e.to_string()))
+        Self::numbers(obj, &mut self.buf)?;
+        match signals {
+            Some(values) => {
+                Self::numbers(values, &mut self.signal_buf)?;
+                self.signals_given = true;
+            }
+            None => self.signals_given = false,
+        }
+        Ok(true)
+    }
+
+    /// One tick with the inputs [`PySim::take_inputs`] read (none: the scenario's controller).
+    fn tick_with(
+        sim: &mut Sim<'static>,
+        inputs: Option<(&[f64], Option<&[f64]>)>,
+    ) -> Result<bool, WrongCurrents> {
+        match inputs {
+            None => Ok(sim.step()),
+            Some((currents, None)) => sim.step_with(currents),
+            Some((currents, Some(values))) => sim.step_with_signals(currents, values),
+        }
+    }
+
+    /// The inputs read by [`PySim::take_inputs`], as [`PySim::tick_with`] takes them.
+    fn inputs(&self, external: bool) -> Option<(&[f64], Option<&[f64]>)> {
+        external.then(|| {
+            (
+                self.buf.as_slice(),
+                self.signals_given.then_some(self.signal_buf.as_slice()),
+            )
+        })
     }
 
     /// Finishes the run (once) and keeps its summary.
@@ -99,23 +148,44 @@ impl PySim {
             .ok_or_else(closed)
     }
 
-    /// Up to `n` ticks, looking for signals every [`SIGNAL_EVERY`]: on Ctrl-C the run is
-    /// marked interrupted and finished (its recording finalized) and the error re-raised.
+    /// Up to `n` ticks, holding the inputs, in batches of [`SIGNAL_EVERY`] run without the GIL
+    /// (other Python threads run meanwhile), looking for signals between them: on Ctrl-C the
+    /// run is marked interrupted and finished (its recording finalized) and the error
+    /// re-raised.
     fn ticks(
         &mut self,
         py: Python<'_>,
         n: u64,
         currents: Option<&Bound<'_, PyAny>>,
+        signals: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<u64> {
+        let external = self.take_inputs(currents, signals)?;
         let mut k = 0;
         while k < n {
-            if !self.tick(currents)? {
+            let batch = (n - k).min(SIGNAL_EVERY);
+            let mut sim = self.sim.take().ok_or_else(closed)?;
+            let inputs = self.inputs(external);
+            let unsent = AssertUnsent(&mut sim);
+            let ran = py.detach(move || {
+                // Through a method: the closure must capture the wrapper, not its field.
+                let sim = unsent.into_inner();
+                let mut ran = 0;
+                while ran < batch {
+                    match Self::tick_with(sim, inputs) {
+                        Ok(true) => ran += 1,
+                        Ok(false) => return Ok(ran),
+                        Err(e) => return Err(e),
+                    }
+                }
+                Ok(ran)
+            });
+            self.sim = Some(sim);
+            let ran = ran.map_err(|e| PyValueError::new_err(e.to_string()))?;
+            k += ran;
+            if ran < batch {
                 break;
             }
-            k += 1;
-            if k.is_multiple_of(SIGNAL_EVERY)
-                && let Err(e) = py.check_signals()
-            {
+            if let Err(e) = py.check_signals() {
                 self.sim()?.interrupt();
                 self.finish(py)?;
                 return Err(e);
@@ -125,15 +195,32 @@ impl PySim {
     }
 }
 
+/// The run, handed to the closure `Python::detach` runs on this same thread while the GIL is
+/// released. `Sim` is not `Send` (its controller and sinks are boxed trait objects), which
+/// `detach` asks as a proxy for "holds nothing of Python's": this one holds no Python object
+/// (the currents were copied out of Python before), and the closure never leaves the thread.
+struct AssertUnsent<'s>(&'s mut Sim<'static>);
+
+impl<'s> AssertUnsent<'s> {
+    fn into_inner(self) -> &'s mut Sim<'static> {
+        self.0
+    }
+}
+
+// SAFETY: see the type's docs: the value is used only by `detach`'s closure, which runs on the
+// thread that owns it, and it holds no Python object.
+unsafe impl Send for AssertUnsent<'_> {}
+
 #[pymethods]
 impl PySim {
     #[new]
-    #[pyo3(signature = (scenario, realism=None, out=None, duration=None))]
+    #[pyo3(signature = (scenario, realism=None, out=None, duration=None, signals=None))]
     fn new(
         scenario: PathBuf,
         realism: Option<&str>,
         out: Option<PathBuf>,
         duration: Option<f64>,
+        signals: Option<Vec<(String, String)>>,
     ) -> PyResult<Self> {
         let profile = realism
             .map(|name| name.parse::<Profile>())
@@ -144,6 +231,13 @@ impl PySim {
         if let Some(out) = out {
             sim = sim.recording(out);
         }
+        if let Some(signals) = signals {
+            let specs = signals
+                .into_iter()
+                .map(|(name, unit)| SignalSpec::new(name, unit))
+                .collect();
+            sim = sim.with_signals(specs);
+        }
         let joints = sim.setup().description().dof();
         let ts = sim.setup().scenario().ts_s;
         Ok(Self {
@@ -152,6 +246,8 @@ impl PySim {
             joints,
             ts,
             buf: Vec::with_capacity(joints),
+            signal_buf: Vec::new(),
+            signals_given: false,
         })
     }
 
@@ -233,28 +329,40 @@ impl PySim {
 
     /// One tick. With `currents` (A, one per joint: a numpy array or a list) they replace the
     /// controller's (`Sim::step_with`); without, the scenario's own controller runs. False when
-    /// the run had already ended (nothing ran). A wrong number of currents is a ValueError.
-    #[pyo3(signature = (currents=None))]
-    fn step(&mut self, currents: Option<&Bound<'_, PyAny>>) -> PyResult<bool> {
-        self.tick(currents)
+    /// the run had already ended (nothing ran). `signals`: the values of the signals declared
+    /// by `Sim(..., signals=...)`, recorded at this tick (without them they hold their last
+    /// values). A wrong number of currents or of signal values is a ValueError.
+    #[pyo3(signature = (currents=None, signals=None))]
+    fn step(
+        &mut self,
+        currents: Option<&Bound<'_, PyAny>>,
+        signals: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<bool> {
+        let external = self.take_inputs(currents, signals)?;
+        let mut sim = self.sim.take().ok_or_else(closed)?;
+        let result = Self::tick_with(&mut sim, self.inputs(external));
+        self.sim = Some(sim);
+        result.map_err(|e| PyValueError::new_err(e.to_string()))
     }
 
     /// Up to `n` ticks, holding `currents` (zero-order hold: a controller slower than the
-    /// twin's 10 kHz) or with the scenario's controller; the number run (fewer at the end).
-    /// Ctrl-C finishes the run (the recording is finalized) and raises KeyboardInterrupt.
-    #[pyo3(signature = (n, currents=None))]
+    /// twin's 10 kHz) and the `signals` values, or with the scenario's controller; the number
+    /// run (fewer at the end). The GIL is released while it runs (other Python threads go
+    /// on). Ctrl-C finishes the run (the recording is finalized) and raises KeyboardInterrupt.
+    #[pyo3(signature = (n, currents=None, signals=None))]
     fn step_n(
         &mut self,
         py: Python<'_>,
         n: u64,
         currents: Option<&Bound<'_, PyAny>>,
+        signals: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<u64> {
-        self.ticks(py, n, currents)
+        self.ticks(py, n, currents, signals)
     }
 
     /// Runs the scenario's controller to the end; the number of ticks run.
     fn run(&mut self, py: Python<'_>) -> PyResult<u64> {
-        self.ticks(py, u64::MAX, None)
+        self.ticks(py, u64::MAX, None, None)
     }
 
     /// True once the run has ended (its duration, a divergence, an error, an interrupt).
@@ -433,10 +541,39 @@ fn summarize<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>
     Ok(d)
 }
 
+/// One custom topic of a recording as numpy arrays (`patwin::record::read_recording`):
+/// `time_s` (log times, s), each numeric field as a 2-D float64 array (messages × values per
+/// message), each single string field as a list, and the repeated string fields (`/signals`
+/// `name` and `unit`, `/pa` `joint`) as lists from the first message, under `labels`. A
+/// missing topic or a file that is not a recording is a ValueError.
+#[pyfunction]
+fn read_topic<'py>(py: Python<'py>, path: PathBuf, topic: &str) -> PyResult<Bound<'py, PyDict>> {
+    let err = |e: &dyn std::fmt::Display| PyValueError::new_err(e.to_string());
+    let rec = patwin::record::read_recording(&path, &[topic]).map_err(|e| err(&e))?;
+    let table = rec
+        .table(topic)
+        .ok_or_else(|| PyValueError::new_err(format!("{}: no topic {topic}", path.display())))?;
+    let d = PyDict::new(py);
+    d.set_item("schema_name", &table.schema_name)?;
+    d.set_item("time_s", array(py, &table.times_s()))?;
+    for (name, column) in &table.columns {
+        let flat = PyArray1::from_slice(py, &column.values);
+        let rows = flat.reshape([column.rows(), column.width.max(1)])?;
+        d.set_item(name, rows)?;
+    }
+    for (name, text) in &table.text {
+        let values: Vec<&str> = (0..table.len()).map(|i| text.get(i)).collect();
+        d.set_item(name, values)?;
+    }
+    d.set_item("labels", table.labels.clone())?;
+    Ok(d)
+}
+
 #[pymodule]
 fn _patwin(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySim>()?;
     m.add_function(wrap_pyfunction!(summarize, m)?)?;
+    m.add_function(wrap_pyfunction!(read_topic, m)?)?;
     m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
     Ok(())
 }

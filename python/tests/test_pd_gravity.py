@@ -24,8 +24,12 @@ SECONDS = "0.5"
 KP, KD, G_VELOCITY = 900.0, 60.0, 2000.0
 
 
-def pd_gravity_in_python(path, seconds):
-    with patwin.Sim(path, duration=seconds) as sim:
+def pd_gravity_in_python(path, seconds, out=None):
+    """The example's law; with `out`, recorded with the example's own signals (`e_<joint>`,
+    rad, and `v_<joint>`, rad/s)."""
+    names = patwin.Sim(path, duration=1e-4).joint_names
+    signals = [(f"e_{n}", "rad") for n in names] + [(f"v_{n}", "rad/s") for n in names]
+    with patwin.Sim(path, duration=seconds, out=out, signals=signals if out else None) as sim:
         nom = sim.nominal()
         gain = nom["gear_ratio"] * nom["ktn"]
         limit = nom["current_limit"]
@@ -46,7 +50,8 @@ def pd_gravity_in_python(path, seconds):
             friction = nom["coulomb"] * sign + nom["viscous"] * v_cmd
             tau = tau_g + friction + inertia * (KP * (s["theta_cmd"] - theta) + KD * (v_cmd - v))
             currents = np.clip(tau / gain, -limit, limit)
-            if not sim.step(currents):
+            values = np.concatenate([s["theta_cmd"] - theta, v]) if out else None
+            if not sim.step(currents, values):
                 break
         q = sim.truth()["position"]
         summary = sim.summary()
@@ -65,3 +70,22 @@ def test_python_pd_is_the_rust_example():
     assert diff <= 1e-9, (python, rust)
     assert summary["steps"] == 5000
     assert summary["ending"] == {"kind": "completed"}
+
+
+def test_python_pd_records_the_rust_examples_signals(tmp_path):
+    """Declared from Python (`Sim(..., signals=[(name, unit)])`, values with each step), the
+    example's signals are recorded as in the Rust example, which declares them through
+    `ArmController::signals`: the same names, units, log times and values."""
+    path = scenario("position")
+    rust, python = tmp_path / "rust.mcap", tmp_path / "python.mcap"
+    cargo_run(["--example", "pd_gravity", "--", path, "0.2", str(rust)])
+    pd_gravity_in_python(path, 0.2, out=str(python))
+    a, b = patwin.read_topic(str(python), "/signals"), patwin.read_topic(str(rust), "/signals")
+    assert a["schema_name"] == b["schema_name"] == "patwin.ControllerSignals"
+    assert a["labels"] == b["labels"]
+    assert a["labels"]["unit"] == ["rad"] * 6 + ["rad/s"] * 6
+    assert a["value"].shape == b["value"].shape == (2000, 12)
+    assert np.array_equal(a["time_s"], b["time_s"])
+    diff = np.max(np.abs(a["value"] - b["value"]))
+    assert diff <= 1e-9, f"largest difference {diff}"
+    assert np.max(np.abs(a["value"][:, 6:])) > 1e-3, "the velocity estimates move"

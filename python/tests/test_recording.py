@@ -46,8 +46,7 @@ def test_ctrl_c_in_step_n_finalizes_the_recording(tmp_path):
     out = tmp_path / "interrupted.mcap"
     sim = patwin.Sim(scenario("pvaf"), duration=30.0, out=str(out))
     sim.step_n(10)
-    # Sent by another process (a thread of this one could not run: step_n holds the GIL), as
-    # a terminal's Ctrl-C is.
+    # Sent by another process, as a terminal's Ctrl-C is.
     killer = subprocess.Popen(["sh", "-c", f"sleep 0.5; kill -INT {os.getpid()}"])
     try:
         with pytest.raises(KeyboardInterrupt):
@@ -70,3 +69,34 @@ def test_dropping_a_sim_finalizes_its_recording(tmp_path):
     gc.collect()
     rec = patwin.summarize(out)
     assert rec["finalized"] and rec["topics"]["/joints"]["message_count"] == 100
+
+
+def test_step_n_lets_other_python_threads_run():
+    """`step_n` releases the GIL while it steps (re-taking it between batches of 1000 ticks to
+    look for Ctrl-C): a Python thread that notes the time in a loop keeps noting it during the
+    call. Were the GIL held, no Python bytecode of another thread could run between the call's
+    start and its end, so none of its notes would fall inside the call's middle 80 %."""
+    import threading
+    import time
+
+    sim = patwin.Sim(scenario("pvaf"), duration=4.0)
+    sim.step_n(10)
+    notes, stop = [], threading.Event()
+
+    def counter():
+        while not stop.is_set():
+            notes.append(time.perf_counter())
+
+    t = threading.Thread(target=counter)
+    t.start()
+    try:
+        t0 = time.perf_counter()
+        sim.step_n(30_000)
+        t1 = time.perf_counter()
+    finally:
+        stop.set()
+        t.join()
+    sim.close()
+    span = t1 - t0
+    inside = sum(1 for x in notes if t0 + 0.1 * span < x < t1 - 0.1 * span)
+    assert inside > 100, f"{inside} notes of the other thread during a {span:.3f} s step_n"

@@ -1,5 +1,6 @@
 //! A tick as the recording's topic messages: the one encoding of `/joints`, `/pa`, `/truth`,
-//! `/command`, `/task`, `/contact`, `/tf` and `/scene`, shared by the MCAP writer
+//! `/command`, `/task`, `/contact`, `/tf`, `/scene` and (when the controller declares some)
+//! `/signals`, shared by the MCAP writer
 //! ([`super::writer`]) and the live server (`patwin_cli::live`). The messages live in the encoder
 //! and are refilled: no allocation per tick once their buffers have grown to the arm's width.
 
@@ -7,7 +8,8 @@ use foxglove::Encode;
 use foxglove::messages::{FrameTransforms, SceneUpdate};
 
 use super::schema::{
-    self, Command, Contact, Joints, Pa, SchemaDef, Task, TfLayout, custom_schema, foxglove_schema,
+    self, Command, Contact, ControllerSignals, Joints, Pa, SchemaDef, Task, TfLayout,
+    custom_schema, foxglove_schema,
 };
 use super::tick::{ContactRecord, PaSample, SceneEntity, Tick};
 
@@ -34,12 +36,16 @@ pub const ROBOT_DESCRIPTION: usize = 6;
 pub const SCENE: usize = 7;
 /// Slot of `/truth`.
 pub const TRUTH: usize = 8;
-/// Number of channels.
-pub const N_CHANNELS: usize = 9;
+/// Slot of `/signals` (registered only when the controller declares signals).
+pub const SIGNALS: usize = 9;
+/// Number of channel slots.
+pub const N_CHANNELS: usize = 10;
 
-/// Every channel: its slot, topic and schema.
-pub fn channels() -> [(usize, &'static str, SchemaDef); N_CHANNELS] {
-    [
+/// The run's channels: their slot, topic and schema. `/signals` is among them only when the
+/// run's controller declares signals, so that every other recording keeps the same channels
+/// (and bytes) as before the topic existed.
+pub fn channels(run: &super::RunInfo) -> Vec<(usize, &'static str, SchemaDef)> {
+    let mut all = vec![
         (JOINTS, topics::JOINTS, custom_schema::<Joints>()),
         (PA, topics::PA, custom_schema::<Pa>()),
         (COMMAND, topics::COMMAND, custom_schema::<Command>()),
@@ -53,7 +59,15 @@ pub fn channels() -> [(usize, &'static str, SchemaDef); N_CHANNELS] {
         ),
         (SCENE, topics::SCENE, foxglove_schema::<SceneUpdate>()),
         (TRUTH, topics::TRUTH, custom_schema::<Pa>()),
-    ]
+    ];
+    if !run.signals.is_empty() {
+        all.push((
+            SIGNALS,
+            topics::SIGNALS,
+            custom_schema::<ControllerSignals>(),
+        ));
+    }
+    all
 }
 
 /// Encodes ticks into topic messages, handing each message's bytes to an output.
@@ -69,6 +83,8 @@ pub struct TickEncoder {
     tf_layout: TfLayout,
     tf_msg: FrameTransforms,
     scene: Vec<SceneEntity>,
+    /// `/signals`' message (names and units fixed), when the controller declares signals.
+    signals_msg: Option<ControllerSignals>,
 }
 
 /// An encoder's failure: the message could not be encoded, or the output refused it.
@@ -144,6 +160,11 @@ impl TickEncoder {
             tf_layout,
             tf_msg,
             scene: Vec::new(),
+            signals_msg: (!cfg.signals.is_empty()).then(|| ControllerSignals {
+                name: cfg.signals.iter().map(|s| s.name.clone()).collect(),
+                unit: cfg.signals.iter().map(|s| s.unit.clone()).collect(),
+                ..ControllerSignals::default()
+            }),
         }
     }
 
@@ -299,6 +320,13 @@ impl TickEncoder {
         let result = self.write_msg(CONTACT, t, &contact, out);
         self.contact_msg = contact;
         result?;
+
+        if let Some(mut signals) = self.signals_msg.take() {
+            refill(&mut signals.value, &tick.signals);
+            let result = self.write_msg(SIGNALS, t, &signals, out);
+            self.signals_msg = Some(signals);
+            result?;
+        }
 
         if let Some(poses) = &tick.poses {
             let mut tf = std::mem::take(&mut self.tf_msg);

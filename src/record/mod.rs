@@ -61,9 +61,13 @@ pub mod topics {
     /// The twin's truth beside `/pa` (schema `patwin.Pa`): true angle, velocity and external
     /// reaction torque, separated by a PASF outside the control loop.
     pub const TRUTH: &str = "/truth";
+    /// The named signals of a user's controller (`patwin.ControllerSignals`), every tick, in
+    /// a run whose controller declares signals (no other run has the channel).
+    pub const SIGNALS: &str = "/signals";
     /// The topics written on every tick.
     pub const EVERY_TICK: [&str; 6] = [JOINTS, PA, TRUTH, COMMAND, TASK, CONTACT];
-    /// Every topic of the contract.
+    /// Every topic of the contract that every recording has (`/signals` is the one optional
+    /// topic).
     pub const ALL: [&str; 9] = [
         JOINTS,
         PA,
@@ -167,6 +171,28 @@ pub struct RunInfo {
     pub has_operator: bool,
     /// Whether the scenario has a wall.
     pub has_wall: bool,
+    /// The named signals the controller declared (`/signals`; empty: no such topic).
+    pub signals: Vec<SignalSpec>,
+}
+
+/// A named signal a controller records (topic `/signals`): its name and unit, as Foxglove
+/// shows them.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SignalSpec {
+    /// The signal's name (e.g. `theta_hat_1`).
+    pub name: String,
+    /// Its unit (e.g. `rad`, `N m`; `-` for none).
+    pub unit: String,
+}
+
+impl SignalSpec {
+    /// A signal named `name` in `unit`.
+    pub fn new(name: impl Into<String>, unit: impl Into<String>) -> Self {
+        Self {
+            name: name.into(),
+            unit: unit.into(),
+        }
+    }
 }
 
 /// What a recording needs besides the ticks.
@@ -225,6 +251,7 @@ struct Shape {
     links: usize,
     contact_links: usize,
     task_axes: usize,
+    signals: usize,
 }
 
 impl Recorder {
@@ -253,6 +280,7 @@ impl Recorder {
                 links: cfg.run.link_names.len(),
                 contact_links: cfg.run.contact_links.len(),
                 task_axes: cfg.run.task_axes.len(),
+                signals: cfg.run.signals.len(),
             },
             waits: 0,
             ticks: 0,
@@ -339,6 +367,7 @@ impl Recorder {
             links,
             contact_links,
             task_axes,
+            signals,
         } = self.shape;
         let j = &tick.joints;
         let c = &tick.command;
@@ -374,7 +403,8 @@ impl Recorder {
                 )));
             }
         }
-        let widths: [(&str, usize, usize); 6] = [
+        let widths: [(&str, usize, usize); 7] = [
+            ("signals", tick.signals.len(), signals),
             ("joints.position", j.position.len(), joints),
             ("joints.velocity", j.velocity.len(), joints),
             (

@@ -202,6 +202,9 @@ pub struct Tick {
     /// World poses of the URDF links (base first) and of the operator's hand, for `/tf`;
     /// `None` on ticks between `/tf` samples.
     pub poses: Option<Poses>,
+    /// The values of the controller's named signals (`/signals`), in the order it declared
+    /// them ([`super::RunInfo::signals`]); empty when it declares none.
+    pub signals: Values,
 }
 
 /// Link poses for `/tf`.

@@ -124,7 +124,7 @@ impl Sink {
             task.push(("arc_radius_m", r.as_str()));
         }
         out.metadata("task_space", task)?;
-        for (slot, topic, def) in encode::channels() {
+        for (slot, topic, def) in encode::channels(&cfg.run) {
             let schema_id = out
                 .writer
                 .add_schema(&def.name, def.encoding, &def.data)

@@ -10,6 +10,7 @@
 //! grader, the verdict, the safety monitor, the recording and the live view work unchanged.
 
 use crate::control::{Commands, JointControl, JointInput, JointParams, JointTick};
+use crate::record::SignalSpec;
 use crate::robot::NominalModel;
 
 /// What the arm's controller gets each tick: what the real arm's controller has, nothing of
@@ -57,6 +58,21 @@ pub trait ArmController {
     /// Whether [`ArmController::step`] fills `ticks` with its own estimates.
     fn writes_ticks(&self) -> bool {
         false
+    }
+
+    /// The named signals this controller records (its estimates, its P/A parts, its errors):
+    /// asked once, before the first tick. They are written every tick as the topic `/signals`
+    /// (`patwin.ControllerSignals`: names, units, values), to the recording and the live
+    /// view, so that Foxglove plots them (`/signals.value[0]`, ...). None by default, and
+    /// then a run has no `/signals` channel.
+    fn signals(&self) -> Vec<SignalSpec> {
+        Vec::new()
+    }
+
+    /// After each [`ArmController::step`]: the values of the declared signals, in the order
+    /// of [`ArmController::signals`] (`values` has that length).
+    fn write_signals(&self, values: &mut [f64]) {
+        let _ = values;
     }
 }
 

@@ -168,6 +168,7 @@ fn make_tick(setup: &Setup, stages: &Stages, with_poses: bool) -> Tick {
                 .collect(),
         },
         poses,
+        signals: Values::from_slice(&stages.signals),
     }
 }
 

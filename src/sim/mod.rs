@@ -23,7 +23,7 @@ use std::sync::atomic::AtomicBool;
 use crate::scenario::Setup;
 use stages::Stages;
 
-pub use crate::record::RunInfo;
+pub use crate::record::{RunInfo, SignalSpec};
 pub use controller::{ArmController, ArmInput, JointLaws};
 pub use objectives::{
     BlindSpot, Evaluator, EvaluatorSpec, Grade, Kind, Objective, Part, Signals, ThresholdOverride,
@@ -114,6 +114,7 @@ fn run_info(setup: &Setup, st: &Stages) -> RunInfo {
         },
         has_operator: setup.environment.operator().is_some(),
         has_wall: setup.environment.wall().is_some(),
+        signals: st.signal_specs.clone(),
     }
 }
 

@@ -35,14 +35,26 @@ pub struct Sensed<'a> {
     pub ticks: &'a [JointTick],
 }
 
-/// Currents handed to [`Sim::step_with`] that do not fit the arm.
+/// Currents (or signal values) handed to [`Sim::step_with`] that do not fit the arm (or the
+/// declared signals).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{got} currents for a {joints}-joint arm")]
-pub struct WrongCurrents {
-    /// How many were given.
-    pub got: usize,
-    /// How many the arm has.
-    pub joints: usize,
+pub enum WrongCurrents {
+    /// Not one current per joint.
+    #[error("{got} currents for a {joints}-joint arm")]
+    Currents {
+        /// How many were given.
+        got: usize,
+        /// How many the arm has.
+        joints: usize,
+    },
+    /// Not one value per declared signal.
+    #[error("{got} signal values for {declared} declared signals")]
+    Signals {
+        /// How many were given.
+        got: usize,
+        /// How many were declared ([`Sim::with_signals`]).
+        declared: usize,
+    },
 }
 
 /// A run of a built scenario, a tick at a time.
@@ -135,10 +147,11 @@ impl<'a> Sim<'a> {
     /// first tick (or at [`Sim::finish`] when none runs).
     pub fn new(mut setup: Setup, opts: RunOptions<'a>) -> Sim<'a> {
         let ts = setup.scenario.ts_s;
-        let st = Stages::new(&setup);
-        let controller = opts
+        let mut st = Stages::new(&setup);
+        let controller: Box<dyn ArmController + 'a> = opts
             .controller
             .unwrap_or_else(|| Box::new(built_in_laws(&mut setup)));
+        st.declare_signals(controller.signals());
         Sim {
             steps_total: (setup.duration_s / ts).round() as u64,
             tf_every: ((1.0 / setup.scenario.record.tf_rate_hz) / ts)
@@ -161,10 +174,25 @@ impl<'a> Sim<'a> {
         }
     }
 
-    /// Runs `controller` in place of the scenario's own (before the first tick).
+    /// Runs `controller` in place of the scenario's own (before the first tick). Its named
+    /// signals ([`ArmController::signals`]) are recorded as `/signals`.
     pub fn with_controller(mut self, controller: impl ArmController + 'a) -> Self {
+        self.st.declare_signals(controller.signals());
         self.controller = Box::new(controller);
         self
+    }
+
+    /// Declares named signals for a caller that computes the currents itself (before the
+    /// first tick): [`Sim::step_with_signals`] hands their values with each tick's currents,
+    /// recorded as `/signals`. Replaces the controller's own declaration.
+    pub fn with_signals(mut self, signals: Vec<crate::record::SignalSpec>) -> Self {
+        self.st.declare_signals(signals);
+        self
+    }
+
+    /// The named signals this run records (`/signals`), as declared.
+    pub fn signals(&self) -> &[crate::record::SignalSpec] {
+        &self.st.signal_specs
     }
 
     /// Adds a sink (before the first tick).
@@ -260,17 +288,40 @@ impl<'a> Sim<'a> {
     }
 
     /// One tick with the caller's current references `currents` (A, one per joint) instead
-    /// of the controller's; the same grading, safety monitor and recording. False when the run
-    /// had already ended.
+    /// of the controller's; the same grading, safety monitor and recording (the declared
+    /// signals hold their last values). False when the run had already ended.
     pub fn step_with(&mut self, currents: &[f64]) -> Result<bool, WrongCurrents> {
+        self.check_currents(currents)?;
+        Ok(self.tick(Some((currents, None))))
+    }
+
+    /// As [`Sim::step_with`], with the values of the declared signals ([`Sim::with_signals`],
+    /// one per signal, in their order) recorded at this tick.
+    pub fn step_with_signals(
+        &mut self,
+        currents: &[f64],
+        signals: &[f64],
+    ) -> Result<bool, WrongCurrents> {
+        self.check_currents(currents)?;
+        let declared = self.st.signals.len();
+        if signals.len() != declared {
+            return Err(WrongCurrents::Signals {
+                got: signals.len(),
+                declared,
+            });
+        }
+        Ok(self.tick(Some((currents, Some(signals)))))
+    }
+
+    fn check_currents(&self, currents: &[f64]) -> Result<(), WrongCurrents> {
         let joints = self.st.currents.len();
         if currents.len() != joints {
-            return Err(WrongCurrents {
+            return Err(WrongCurrents::Currents {
                 got: currents.len(),
                 joints,
             });
         }
-        Ok(self.tick(Some(currents)))
+        Ok(())
     }
 
     /// Runs to the end (its duration, a divergence, an error or the interrupt flag), calling
@@ -309,7 +360,7 @@ impl<'a> Sim<'a> {
         }
     }
 
-    fn tick(&mut self, external: Option<&[f64]>) -> bool {
+    fn tick(&mut self, external: Option<(&[f64], Option<&[f64]>)>) -> bool {
         self.open();
         if self.is_done() {
             return false;

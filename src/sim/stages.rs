@@ -7,6 +7,7 @@
 
 use crate::contact::ContactForces;
 use crate::control::{Commands, ControlType, JointTick};
+use crate::record::SignalSpec;
 use crate::scenario::Setup;
 use crate::sim::VELOCITY_MARGIN;
 use crate::sim::conditions::{ContactHistory, SaturationMonitor};
@@ -57,6 +58,9 @@ pub(super) struct Stages {
     pub task_space: crate::scenario::TaskSpace,
     /// The contact forces of the last step.
     pub forces: ContactForces,
+    /// The named signals the controller declared (`/signals`), and their values of this tick.
+    pub signal_specs: Vec<SignalSpec>,
+    pub signals: Vec<f64>,
 }
 
 impl Stages {
@@ -166,7 +170,15 @@ impl Stages {
             ),
             task_space: setup.commands.task_space(),
             forces: ContactForces::default(),
+            signal_specs: Vec::new(),
+            signals: Vec::new(),
         }
+    }
+
+    /// Declares the named signals of the run (before the first tick); their values start at 0.
+    pub fn declare_signals(&mut self, specs: Vec<SignalSpec>) {
+        self.signals = vec![0.0; specs.len()];
+        self.signal_specs = specs;
     }
 
     /// The commands of the last sense, per joint (held joints: their initial angle).
@@ -195,19 +207,23 @@ impl Stages {
     }
 
     /// Control: the arm's controller from the sensed values (it knows its own last output,
-    /// never the drive's current); `external` replaces it by the caller's currents.
+    /// never the drive's current); `external` replaces it by the caller's currents and, when
+    /// given, the values of the declared signals (otherwise they hold their last values).
     pub fn control(
         &mut self,
         setup: &Setup,
         controller: &mut dyn ArmController,
         tick: u64,
-        external: Option<&[f64]>,
+        external: Option<(&[f64], Option<&[f64]>)>,
     ) {
         let theta = setup.twin.measured_positions();
         std::mem::swap(&mut self.currents, &mut self.currents_prev);
         let writes_ticks = match external {
-            Some(currents) => {
+            Some((currents, signals)) => {
                 self.currents.copy_from_slice(currents);
+                if let Some(values) = signals {
+                    self.signals.copy_from_slice(values);
+                }
                 false
             }
             None => {
@@ -223,6 +239,9 @@ impl Stages {
                     joints: &setup.joint_params,
                 };
                 controller.step(&input, &mut self.currents, &mut self.ticks);
+                if !self.signals.is_empty() {
+                    controller.write_signals(&mut self.signals);
+                }
                 controller.writes_ticks()
             }
         };

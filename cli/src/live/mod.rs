@@ -293,7 +293,7 @@ impl LiveSink {
 impl TickSink for LiveSink {
     fn open(&mut self, run: &RunInfo) -> Result<(), SinkError> {
         let mut channels = Vec::new();
-        for (slot, topic, def) in encode::channels() {
+        for (slot, topic, def) in encode::channels(run) {
             let ch = self
                 .ctx
                 .channel_builder(topic)

@@ -353,3 +353,32 @@ impl FieldDocs for Contact {
         ("contact_depth", "m; per contact: penetration depth"),
     ];
 }
+
+/// `/signals`: the named signals a user's controller declared (its estimates, its P/A parts),
+/// one value per name every tick. Only a run whose controller declares signals has the topic.
+#[derive(Debug, Clone, Default, PartialEq, Encode)]
+pub struct ControllerSignals {
+    /// The signals' names, as the controller declared them.
+    pub name: Vec<String>,
+    /// Each signal's unit, as the controller declared it.
+    pub unit: Vec<String>,
+    /// Each signal's value at this tick, in its unit.
+    pub value: Packed,
+}
+
+impl FieldDocs for ControllerSignals {
+    const FIELDS: &'static [(&'static str, &'static str)] = &[
+        (
+            "name",
+            "-; the signals' names, as the controller declared them",
+        ),
+        (
+            "unit",
+            "-; each signal's unit, as the controller declared it",
+        ),
+        (
+            "value",
+            "as unit; each signal's value at this tick, in its unit",
+        ),
+    ];
+}

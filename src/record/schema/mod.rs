@@ -23,5 +23,5 @@ pub use descriptor::{
     encode_ros1_string, foxglove_schema, robot_description_schema,
 };
 pub use foxglove::{TfLayout, TfSource, scene_update, timestamp};
-pub use messages::{Command, Contact, FieldDocs, Joints, Pa, Task};
+pub use messages::{Command, Contact, ControllerSignals, FieldDocs, Joints, Pa, Task};
 pub use wire::Packed;

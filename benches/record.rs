@@ -64,6 +64,7 @@ fn config(name: &str, controlled: usize, capacity: usize) -> RecorderConfig {
             has_operator: false,
             has_wall: true,
             signals: Vec::new(),
+            record_every: 1,
         },
         channel_capacity: capacity,
     }
@@ -80,6 +81,7 @@ fn tick(i: u64, controlled: usize) -> Tick {
     let c = controlled;
     Tick {
         signals: Default::default(),
+        topics: Default::default(),
         time_ns: i * TS_NS,
         joints: JointsSample {
             position: a(0, N_JOINTS),

@@ -93,6 +93,7 @@ fn config(name: &str, capacity: usize) -> RecorderConfig {
             has_operator: true,
             has_wall: true,
             signals: Vec::new(),
+            record_every: 1,
         },
         channel_capacity: capacity,
     }
@@ -129,6 +130,7 @@ fn tick(i: u64, tf_every: u64) -> Tick {
     let nc = CONTROLLED.len();
     Tick {
         signals: Default::default(),
+        topics: Default::default(),
         time_ns: i * TS_NS,
         joints: JointsSample {
             position: arr(i, 0, nj),

@@ -199,6 +199,37 @@ impl TickEncoder {
         out: &mut impl FnMut(usize, u64, &[u8]) -> Result<(), E>,
     ) -> Result<(), EncodeError<E>> {
         let t = tick.time_ns;
+        if tick.topics.every_tick {
+            self.write_every_tick(tick, out)?;
+        }
+        if tick.topics.every_tick || tick.topics.contact {
+            self.write_contact(tick, out)?;
+        }
+        if tick.topics.every_tick
+            && let Some(mut signals) = self.signals_msg.take()
+        {
+            refill(&mut signals.value, &tick.signals);
+            let result = self.write_msg(SIGNALS, t, &signals, out);
+            self.signals_msg = Some(signals);
+            result?;
+        }
+        if let Some(poses) = &tick.poses {
+            let mut tf = std::mem::take(&mut self.tf_msg);
+            self.tf_layout.update(&mut tf, t, poses);
+            let result = self.write_msg(TF, t, &tf, out);
+            self.tf_msg = tf;
+            result?;
+        }
+        Ok(())
+    }
+
+    /// `/joints`, `/pa`, `/truth`, `/command` and `/task`.
+    fn write_every_tick<E>(
+        &mut self,
+        tick: &Tick,
+        out: &mut impl FnMut(usize, u64, &[u8]) -> Result<(), E>,
+    ) -> Result<(), EncodeError<E>> {
+        let t = tick.time_ns;
         // The messages live in the sink and are refilled: no allocation per tick once their
         // buffers have grown to the arm's width.
         let mut joints = std::mem::take(&mut self.joints_msg);
@@ -254,6 +285,16 @@ impl TickEncoder {
         };
         self.write_msg(TASK, t, &msg, out)?;
 
+        Ok(())
+    }
+
+    /// `/contact`.
+    fn write_contact<E>(
+        &mut self,
+        tick: &Tick,
+        out: &mut impl FnMut(usize, u64, &[u8]) -> Result<(), E>,
+    ) -> Result<(), EncodeError<E>> {
+        let t = tick.time_ns;
         let mut contact = std::mem::take(&mut self.contact_msg);
         let c = &tick.contact;
         contact.wall_force = c.wall_force;
@@ -319,23 +360,7 @@ impl TickEncoder {
             .extend((0..CONTACT_SLOTS).map(|k| slot(k).map_or(f64::NAN, |r| r.depth)));
         let result = self.write_msg(CONTACT, t, &contact, out);
         self.contact_msg = contact;
-        result?;
-
-        if let Some(mut signals) = self.signals_msg.take() {
-            refill(&mut signals.value, &tick.signals);
-            let result = self.write_msg(SIGNALS, t, &signals, out);
-            self.signals_msg = Some(signals);
-            result?;
-        }
-
-        if let Some(poses) = &tick.poses {
-            let mut tf = std::mem::take(&mut self.tf_msg);
-            self.tf_layout.update(&mut tf, t, poses);
-            let result = self.write_msg(TF, t, &tf, out);
-            self.tf_msg = tf;
-            result?;
-        }
-        Ok(())
+        result
     }
 
     /// Writes a `/scene` update (entities, and deletions of the ids that disappeared).

@@ -35,7 +35,7 @@ pub use read::{
 };
 pub use tick::{
     CommandSample, CommandValues, ContactRecord, ContactSample, JointsSample, PaSample, Poses,
-    SceneEntity, SceneShape, TaskSample, TaskUnitsSample, Tick, Values,
+    SceneEntity, SceneShape, TaskSample, TaskUnitsSample, Tick, TickTopics, Values,
 };
 
 use writer::{Cmd, Sink, WriterReport};
@@ -173,6 +173,9 @@ pub struct RunInfo {
     pub has_wall: bool,
     /// The named signals the controller declared (`/signals`; empty: no such topic).
     pub signals: Vec<SignalSpec>,
+    /// Ticks per recorded tick of the per-tick topics (1: every tick; the scenario's
+    /// `record.rate_hz`).
+    pub record_every: u64,
 }
 
 /// A named signal a controller records (topic `/signals`): its name and unit, as Foxglove

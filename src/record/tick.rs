@@ -205,6 +205,34 @@ pub struct Tick {
     /// The values of the controller's named signals (`/signals`), in the order it declared
     /// them ([`super::RunInfo::signals`]); empty when it declares none.
     pub signals: Values,
+    /// Which of its topics a recording writes (all of them but on the ticks a recording rate
+    /// skips; see [`TickTopics`]).
+    pub topics: TickTopics,
+}
+
+/// Which topics of a tick are written. A recording at a rate below the tick rate
+/// (`record.rate_hz`) writes the per-tick topics every n ticks, `/contact` also on every tick
+/// in contact, and `/tf` whenever the tick carries poses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TickTopics {
+    /// `/joints`, `/pa`, `/truth`, `/command`, `/task`, `/signals` (and `/contact`).
+    pub every_tick: bool,
+    /// `/contact`.
+    pub contact: bool,
+}
+
+impl TickTopics {
+    /// Every topic.
+    pub const ALL: TickTopics = TickTopics {
+        every_tick: true,
+        contact: true,
+    };
+}
+
+impl Default for TickTopics {
+    fn default() -> Self {
+        Self::ALL
+    }
 }
 
 /// Link poses for `/tf`.

@@ -621,7 +621,8 @@ fn check_verdict(s: &Scenario, b: &mut Problems<'_>) {
     }
 }
 
-/// `record`: the pose rate between 100 Hz and the tick rate.
+/// `record`: the pose rate between 100 Hz and the tick rate, the per-tick topics' rate a
+/// whole divisor of the tick rate.
 fn check_record(s: &Scenario, b: &mut Problems<'_>) {
     let rate = s.record.tf_rate_hz;
     if !(rate >= 100.0 && rate <= 1.0 / s.ts_s) {
@@ -629,6 +630,11 @@ fn check_record(s: &Scenario, b: &mut Problems<'_>) {
             "record.tf_rate_hz",
             format!("{rate} Hz must be in [100, {}]", 1.0 / s.ts_s),
         );
+    }
+    if s.ts_s > 0.0
+        && let Err(e) = crate::scenario::spec::RecordSpec::every_ticks(s.record.rate_hz, s.ts_s)
+    {
+        b.push("record.rate_hz", e.to_string());
     }
 }
 

@@ -315,13 +315,60 @@ pub struct RecordSpec {
     /// Rate of `/tf` (Hz); at least 100.
     #[serde(default = "default_tf_rate")]
     pub tf_rate_hz: f64,
+    /// Rate of the per-tick topics (`/joints`, `/pa`, `/truth`, `/command`, `/task`,
+    /// `/contact`, `/signals`) in Hz, a whole divisor of the tick rate 1/ts; every tick when
+    /// absent. `/contact` stays at the tick rate while a contact is active (and one tick
+    /// after), so that impacts stay resolved.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rate_hz: Option<f64>,
 }
 
 impl Default for RecordSpec {
     fn default() -> Self {
         Self {
             tf_rate_hz: default_tf_rate(),
+            rate_hz: None,
         }
+    }
+}
+
+/// A recording rate that is not a whole divisor of the tick rate.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{rate_hz} Hz must be a whole divisor of the {tick_hz} Hz tick rate (e.g. {examples})")]
+pub struct RateNotDivisor {
+    /// The rate asked for (Hz).
+    pub rate_hz: f64,
+    /// The tick rate 1/ts (Hz).
+    pub tick_hz: f64,
+    /// Some rates that are.
+    pub examples: String,
+}
+
+impl RecordSpec {
+    /// Ticks per recorded tick of the per-tick topics at `rate_hz` (Hz; `None`: every tick)
+    /// for the sample time `ts` (s).
+    ///
+    /// Errors: a rate that is not positive, above the tick rate, or does not divide it into
+    /// whole ticks (within 1e-9 relative).
+    pub fn every_ticks(rate_hz: Option<f64>, ts: f64) -> Result<u64, RateNotDivisor> {
+        let Some(rate) = rate_hz else {
+            return Ok(1);
+        };
+        let tick_hz = 1.0 / ts;
+        let every = (tick_hz / rate).round();
+        if rate > 0.0 && rate.is_finite() && every >= 1.0 && (every * rate - tick_hz).abs() <= 1e-9 * tick_hz {
+            return Ok(every as u64);
+        }
+        let examples = [1u32, 2, 5, 10, 100]
+            .iter()
+            .map(|d| format!("{}", tick_hz / *d as f64))
+            .collect::<Vec<_>>()
+            .join(", ");
+        Err(RateNotDivisor {
+            rate_hz: rate,
+            tick_hz,
+            examples,
+        })
     }
 }
 

@@ -4,11 +4,11 @@
 use crate::control::Commands;
 use crate::record::tick::{
     CommandSample, CommandValues, ContactRecord, ContactSample, JointsSample, PaSample, Poses,
-    SceneEntity, SceneShape, TaskSample, TaskUnitsSample, Tick, Values,
+    SceneEntity, SceneShape, TaskSample, TaskUnitsSample, Tick, TickTopics, Values,
 };
 use crate::scenario::Setup;
 use crate::sim::stages::Stages;
-use crate::sim::{Signals, TickSink};
+use crate::sim::{Signals, TickHeader, TickSink};
 
 /// Emit: the tick to every sink that wants it (a copy to each but the last, which takes it),
 /// built only when one does (the live view wants about one tick in ten, a sweep case none).
@@ -18,9 +18,17 @@ pub(super) fn emit(
     sinks: &mut [Box<dyn TickSink + '_>],
     with_poses: bool,
 ) -> Result<(), crate::sim::SinkError> {
-    let time_ns = tick_time_ns(setup);
+    let f = &st.forces;
+    let header = TickHeader {
+        time_ns: tick_time_ns(setup),
+        has_poses: with_poses,
+        in_contact: f.wall_at.is_some()
+            || f.operator_at.is_some()
+            || f.wall_n > 0.0
+            || f.operator_n > 0.0,
+    };
     let wanting: smallvec::SmallVec<[usize; 4]> = (0..sinks.len())
-        .filter(|&i| sinks[i].wants(time_ns, with_poses))
+        .filter(|&i| sinks[i].wants(&header))
         .collect();
     let Some((&last, rest)) = wanting.split_last() else {
         return Ok(());
@@ -169,6 +177,7 @@ fn make_tick(setup: &Setup, stages: &Stages, with_poses: bool) -> Tick {
         },
         poses,
         signals: Values::from_slice(&stages.signals),
+        topics: TickTopics::ALL,
     }
 }
 

@@ -30,7 +30,9 @@ pub use objectives::{
     Verdict,
 };
 pub use session::{Sensed, Sim, WrongCurrents};
-pub use sink::{FileSink, ObserverSink, SinkError, SinkExtra, SinkReport, TickSink};
+pub use sink::{
+    FileSink, ObserverSink, SinkError, SinkExtra, SinkReport, TickHeader, TickSink,
+};
 pub use summary::{
     Ending, Failure, FailureKind, JointSaturation, RunFailure, SafetySummary, Summary, TickCost,
 };
@@ -115,6 +117,11 @@ fn run_info(setup: &Setup, st: &Stages) -> RunInfo {
         has_operator: setup.environment.operator().is_some(),
         has_wall: setup.environment.wall().is_some(),
         signals: st.signal_specs.clone(),
+        record_every: crate::scenario::spec::RecordSpec::every_ticks(
+            setup.scenario.record.rate_hz,
+            setup.scenario.ts_s,
+        )
+        .unwrap_or(1),
     }
 }
 

@@ -8,7 +8,7 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use crate::record::tick::Tick;
+use crate::record::tick::{Tick, TickTopics};
 use crate::record::{RecordError, Recorder, RecorderConfig, RunInfo};
 use crate::sim::summary::RecordingTotals;
 
@@ -72,13 +72,26 @@ impl SinkError {
     }
 }
 
+/// What a sink knows of a tick before it is built ([`TickSink::wants`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TickHeader {
+    /// The tick's log time (ns of simulated time).
+    pub time_ns: u64,
+    /// Whether it carries the poses (`/tf`).
+    pub has_poses: bool,
+    /// Whether the wall or the operator is in contact with the arm (or pushes it).
+    pub in_contact: bool,
+}
+
 /// A consumer of the ticks of a run. A sink's error ends the run as failed.
 pub trait TickSink {
     /// Called once before the first tick.
     fn open(&mut self, run: &RunInfo) -> Result<(), SinkError>;
-    /// Called once per tick before [`TickSink::push`], with the tick's time and whether it
-    /// carries poses: false skips the push (and the copy of the tick it would need).
-    fn wants(&mut self, _time_ns: u64, _has_poses: bool) -> bool {
+    /// Called once per tick before [`TickSink::push`], with what is known of the tick before
+    /// it is built (its time, whether it carries poses, whether the arm is in contact): false
+    /// skips the push (and the copy of the tick it would need).
+    fn wants(&mut self, tick: &TickHeader) -> bool {
+        let _ = tick;
         true
     }
     /// Called with every tick the sink wants, in order.
@@ -87,12 +100,23 @@ pub trait TickSink {
     fn close(&mut self) -> Result<SinkReport, SinkError>;
 }
 
-/// The MCAP recording of every tick ([`Recorder`]: a writer thread behind a bounded channel;
-/// the loop waits when it is full, nothing is dropped).
+/// The MCAP recording ([`Recorder`]: a writer thread behind a bounded channel; the loop waits
+/// when it is full, nothing is dropped): every tick, or at the scenario's `record.rate_hz`
+/// ([`RunInfo::record_every`]; [`FileSink::every`] overrides it), with `/contact` at the tick
+/// rate while a contact is active and on the tick after it ends.
 pub struct FileSink {
     path: PathBuf,
     channel_capacity: usize,
     recorder: Option<Recorder>,
+    /// Ticks per recorded tick, given here (else the run's).
+    every_override: Option<u64>,
+    every: u64,
+    /// Ticks seen so far.
+    seen: u64,
+    /// The previous tick was in contact (its end is recorded too).
+    was_in_contact: bool,
+    /// What the tick being pushed writes.
+    topics: TickTopics,
 }
 
 impl FileSink {
@@ -107,7 +131,20 @@ impl FileSink {
             path: path.into(),
             channel_capacity: ticks,
             recorder: None,
+            every_override: None,
+            every: 1,
+            seen: 0,
+            was_in_contact: false,
+            topics: TickTopics::ALL,
         }
+    }
+
+    /// Records the per-tick topics every `ticks` ticks (1: every tick) whatever the scenario's
+    /// `record.rate_hz` ([`crate::scenario::spec::RecordSpec::every_ticks`] turns a rate
+    /// into ticks).
+    pub fn every(mut self, ticks: u64) -> Self {
+        self.every_override = Some(ticks.max(1));
+        self
     }
 }
 
@@ -118,11 +155,25 @@ impl TickSink for FileSink {
             run: run.clone(),
             channel_capacity: self.channel_capacity,
         };
+        self.every = self.every_override.unwrap_or(run.record_every).max(1);
         self.recorder = Some(Recorder::start(cfg)?);
         Ok(())
     }
 
-    fn push(&mut self, tick: Tick) -> Result<(), SinkError> {
+    fn wants(&mut self, tick: &TickHeader) -> bool {
+        let k = self.seen;
+        self.seen += 1;
+        let contact = tick.in_contact || self.was_in_contact;
+        self.was_in_contact = tick.in_contact;
+        self.topics = TickTopics {
+            every_tick: k.is_multiple_of(self.every),
+            contact,
+        };
+        self.topics.every_tick || self.topics.contact || tick.has_poses
+    }
+
+    fn push(&mut self, mut tick: Tick) -> Result<(), SinkError> {
+        tick.topics = self.topics;
         match &mut self.recorder {
             Some(r) => Ok(r.push(tick)?),
             None => Err(SinkError::NotOpen(self.path.display().to_string())),

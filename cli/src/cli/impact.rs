@@ -118,7 +118,7 @@ pub fn run(args: ImpactArgs) -> anyhow::Result<i32> {
         .unwrap_or_default();
     let setup = Setup::build(scenario, file, args.duration)?;
     if let Some(out) = &args.out {
-        super::run::check_space(out, (setup.duration_s() / setup.scenario().ts_s).round())?;
+        super::run::check_space(out, (setup.duration_s() / setup.scenario().ts_s).round(), 1, true)?;
     }
     let name = setup.scenario().name.clone();
     let moving = setup

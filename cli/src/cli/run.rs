@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use anyhow::Context;
 
 use patwin::scenario::Setup;
+use patwin::scenario::spec::RecordSpec;
 use patwin::sim::{self, Ending, RunOptions, Summary};
 
 /// Arguments of `patwin run`.
@@ -21,6 +22,11 @@ pub struct RunArgs {
     /// Record nothing (the summary only; faster).
     #[arg(long, conflicts_with = "out")]
     pub no_record: bool,
+    /// Rate of the recording's per-tick topics (Hz, a whole divisor of the tick rate),
+    /// overriding the scenario's `record.rate_hz`; /contact stays at the tick rate while a
+    /// contact is active.
+    #[arg(long, value_name = "HZ", conflicts_with = "no_record", allow_negative_numbers = true)]
+    pub record_rate: Option<f64>,
     /// Simulated duration (s), overriding the scenario's.
     #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f64>,
@@ -165,9 +171,21 @@ pub fn check_output_file(flag: &str, path: &std::path::Path) -> anyhow::Result<(
 /// PVAI's three; the larger, so as not to promise space that is not there.
 pub const RECORDING_BYTES_PER_TICK: f64 = 1030.0;
 
-/// Refuses a recording of `ticks` ticks that would not fit in the free space of `out`'s file
-/// system (and warns when it would take more than half of it), before the run.
-pub(crate) fn check_space(out: &std::path::Path, ticks: f64) -> anyhow::Result<()> {
+/// What `/contact` alone takes per tick (bytes), about, when a recording rate below the tick
+/// rate keeps it at the tick rate through a contact (measured on pvaf, in contact with the
+/// wall throughout: see README, "Recording size").
+pub const CONTACT_BYTES_PER_TICK: f64 = 150.0;
+
+/// Refuses a recording of `ticks` ticks, its per-tick topics every `every` ticks, that would
+/// not fit in the free space of `out`'s file system (and warns when it would take more than
+/// half of it), before the run. With `contact` (a wall or an operator), `/contact` is
+/// counted at the tick rate throughout, as if the arm were in contact all the run.
+pub(crate) fn check_space(
+    out: &std::path::Path,
+    ticks: f64,
+    every: u64,
+    contact: bool,
+) -> anyhow::Result<()> {
     let dir = out
         .parent()
         .filter(|d| !d.as_os_str().is_empty() && d.is_dir())
@@ -176,14 +194,20 @@ pub(crate) fn check_space(out: &std::path::Path, ticks: f64) -> anyhow::Result<(
         return Ok(());
     };
     let free = st.blocks_available() as f64 * st.fragment_size() as f64;
-    let need = ticks * RECORDING_BYTES_PER_TICK;
+    let recorded = (ticks / every as f64).ceil();
+    let per_tick = if contact && every > 1 {
+        RECORDING_BYTES_PER_TICK + CONTACT_BYTES_PER_TICK * (every - 1) as f64
+    } else {
+        RECORDING_BYTES_PER_TICK
+    };
+    let need = recorded * per_tick;
     if need > free {
         anyhow::bail!(
-            "{}: the recording would take about {} ({ticks:.0} ticks at about {:.0} bytes each) \
-             and {} has {} free: --no-record, or a shorter --duration",
+            "{}: the recording would take about {} ({recorded:.0} recorded ticks at about {:.0} \
+             bytes each) and {} has {} free: --no-record, --record-rate, or a shorter --duration",
             out.display(),
             bytes(need),
-            RECORDING_BYTES_PER_TICK,
+            per_tick,
             dir.display(),
             bytes(free)
         );
@@ -247,6 +271,11 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
         }
     }
     let setup = Setup::from_file_as(&args.scenario, args.duration, args.realism)?;
+    let ts = setup.scenario().ts_s;
+    let record_every = match args.record_rate {
+        Some(rate) => RecordSpec::every_ticks(Some(rate), ts).context("--record-rate")?,
+        None => RecordSpec::every_ticks(setup.scenario().record.rate_hz, ts)?,
+    };
     // The live server binds before the run: a port in use is an error now, not later.
     let live = if args.live {
         let info = std::collections::HashMap::from([
@@ -310,7 +339,9 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
         );
     }
     if !args.no_record {
-        check_space(&out, (setup.duration_s() / setup.scenario().ts_s).round())?;
+        let ticks = (setup.duration_s() / ts).round();
+        let in_contact = setup.environment().wall().is_some() || setup.environment().operator().is_some();
+        check_space(&out, ticks, record_every, in_contact)?;
     }
     let duration = setup.duration_s();
     let show_progress = !args.quiet && !args.json && std::io::stderr().is_terminal();
@@ -349,7 +380,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
         ));
     }
     if !args.no_record {
-        opts = opts.with_sink(patwin::sim::FileSink::new(out));
+        opts = opts.with_sink(patwin::sim::FileSink::new(out).every(record_every));
     }
     let summary = sim::run(setup, opts);
     if let Some(bar) = &bar {

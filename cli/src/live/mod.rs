@@ -24,7 +24,7 @@ use foxglove::{Context, RawChannel, Schema, WebSocketServer, WebSocketServerHand
 
 use patwin::record::encode::{self, ROBOT_DESCRIPTION, SCENE, TF, TickEncoder};
 use patwin::record::tick::Tick;
-use patwin::sim::{RunInfo, SinkError, SinkExtra, SinkReport, TickSink};
+use patwin::sim::{RunInfo, SinkError, SinkExtra, SinkReport, TickHeader, TickSink};
 
 /// Ticks per batch to the live thread: 16 ms at the default 1 kHz, finer than a screen frame.
 const BATCH: usize = 16;
@@ -337,10 +337,10 @@ impl TickSink for LiveSink {
         Ok(())
     }
 
-    fn wants(&mut self, time_ns: u64, has_poses: bool) -> bool {
+    fn wants(&mut self, tick: &TickHeader) -> bool {
         let k = self.ticks;
         self.ticks += 1;
-        self.tf_due = has_poses && time_ns >= self.next_tf_ns;
+        self.tf_due = tick.has_poses && tick.time_ns >= self.next_tf_ns;
         self.rate_due = k.is_multiple_of(self.tick_every);
         self.rate_due || self.tf_due
     }

@@ -54,6 +54,7 @@ fn live(stalled_client: bool) -> (f64, f64, Option<u64>) {
             ..LiveOptions::default()
         },
         ts,
+        SECONDS,
     );
     let mut client = stalled_client.then(|| {
         let out =

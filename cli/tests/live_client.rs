@@ -1,9 +1,12 @@
-//! The live view with a real client (issue "Live"): `patwin run --live` on a free loopback
-//! port, and the Foxglove WebSocket client of the npm package `@foxglove/ws-protocol` (over
-//! `ws`, tests/live/client.mjs) subscribing to `/joints`, `/pa` and `/tf`, decoding them with
-//! the protobuf schemas the server advertised. The values equal the recording's at the same log
-//! times, the rates are the ones asked for, and a client that connects late gets the robot
-//! description and the scenario at once.
+//! The live view with a real client (issues "Live", "Live view"): `patwin run --live` on a
+//! free loopback port, and the Foxglove WebSocket client of the npm package
+//! `@foxglove/ws-protocol` (over `ws`, tests/live/client.mjs) subscribing to `/joints`, `/pa`
+//! and `/tf`, decoding them with the protobuf schemas the server advertised. The values equal
+//! the recording's at the same log times, the rates are the ones asked for, and a client that
+//! connects late gets the robot description and the scenario at once. Every subprotocol the
+//! server accepts (`foxglove.websocket.v1`, ws-protocol's own, and the SDK's `foxglove.sdk.v1`
+//! and `foxglove.sdk.v1.1`) carries the same messages, and a client that connects after the
+//! run has ended gets the recording's last message of every topic.
 //!
 //! Needs Node.js; the client's packages are installed from tests/live/package-lock.json
 //! (`npm ci`) when tests/live/node_modules is missing.
@@ -11,6 +14,7 @@
 mod common;
 
 use std::collections::BTreeMap;
+use std::io::{BufRead, Read, Write};
 use std::net::TcpStream;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -62,17 +66,28 @@ const LAYOUTS: [&str; 2] = ["patwin-layout.json", "patwin-layout-joint.json"];
 
 fn client(port: u16, seconds: f64, out: &Path) -> Value {
     let layouts = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("foxglove");
-    let st = Command::new("node")
+    let mut args = vec!["--layout".to_string()];
+    args.extend(LAYOUTS.map(|l| layouts.join(l).display().to_string()));
+    let (ok, err) = run_client(port, seconds, out, &args);
+    assert!(ok, "the client failed: {err}");
+    serde_json::from_str(&std::fs::read_to_string(out).unwrap()).unwrap()
+}
+
+/// Runs client.mjs with `args`: whether it succeeded, and its stderr.
+fn run_client(port: u16, seconds: f64, out: &Path, args: &[String]) -> (bool, String) {
+    let done = Command::new("node")
         .arg(live_dir().join("client.mjs"))
         .arg(format!("ws://127.0.0.1:{port}"))
         .arg(out)
         .arg(seconds.to_string())
-        .arg("--layout")
-        .args(LAYOUTS.map(|l| layouts.join(l)))
-        .status()
+        .args(args)
+        .stderr(Stdio::piped())
+        .output()
         .expect("node runs the client");
-    assert!(st.success(), "the client failed");
-    serde_json::from_str(&std::fs::read_to_string(out).unwrap()).unwrap()
+    (
+        done.status.success(),
+        String::from_utf8_lossy(&done.stderr).into_owned(),
+    )
 }
 
 /// The log times (ns) and one array field of a topic as the client decoded it.
@@ -131,6 +146,8 @@ fn a_real_client_sees_the_recordings_values_at_the_rates_asked_for() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("live: serving on ws://127.0.0.1:"), "{err}");
 
+    // The standard client offers ws-protocol's own subprotocol name, and is served under it.
+    assert_eq!(doc["protocol"], "foxglove.websocket.v1");
     // The scenario and the robot reach the late client at once.
     let info = &doc["serverInfo"]["metadata"];
     let scenario: Value = serde_json::from_str(info["scenario"].as_str().unwrap()).unwrap();
@@ -254,4 +271,261 @@ fn a_port_in_use_is_an_error_before_the_run() {
         assert!(err.contains(says), "{args:?}: {err}");
     }
     drop(busy);
+}
+
+/// The last message of every topic of a recording: its log time (ns) and bytes.
+fn last_messages(mcap: &Path) -> BTreeMap<String, (u64, Vec<u8>)> {
+    let bytes = std::fs::read(mcap).unwrap();
+    let mut last: BTreeMap<String, (u64, Vec<u8>)> = BTreeMap::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let newer = last
+            .get(&m.channel.topic)
+            .is_none_or(|(t, _)| m.log_time >= *t);
+        if newer {
+            last.insert(m.channel.topic.clone(), (m.log_time, m.data.into_owned()));
+        }
+    }
+    last
+}
+
+fn unhex(s: &str) -> Vec<u8> {
+    (0..s.len())
+        .step_by(2)
+        .map(|i| u8::from_str_radix(&s[i..i + 2], 16).unwrap())
+        .collect()
+}
+
+#[test]
+fn a_client_that_connects_after_the_run_gets_its_last_state_under_every_subprotocol() {
+    npm_ci();
+    let dir = std::env::temp_dir().join(format!("patwin-test-live-late-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let mcap = dir.join("late.mcap");
+    let port = free_port();
+    let scenario = common::scenario_path("pvaf");
+    // 1 s of pvaf as fast as it runs; then the server stays up (until Ctrl-C, below).
+    let mut run = Command::new(env!("CARGO_BIN_EXE_patwin"))
+        .args(["run", scenario.to_str().unwrap(), "--live", "--port"])
+        .arg(port.to_string())
+        .args(["--duration", "1", "--pace", "0", "--live-rate", "500"])
+        .args(["--quiet", "--out"])
+        .arg(&mcap)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    let stderr = run.stderr.take().unwrap();
+    let reader = std::thread::spawn(move || {
+        let mut all = String::new();
+        for line in std::io::BufReader::new(stderr).lines() {
+            let line = line.unwrap();
+            let _ = tx.send(line.clone());
+            all += &line;
+            all.push('\n');
+        }
+        all
+    });
+    let t0 = Instant::now();
+    loop {
+        let line = rx
+            .recv_timeout(Duration::from_secs(120).saturating_sub(t0.elapsed()))
+            .expect("the run never ended");
+        if line.contains("live: the run has ended") {
+            break;
+        }
+    }
+
+    // The recording is finalized before the server lingers: its last message of each topic.
+    let recorded = last_messages(&mcap);
+    assert_eq!(recorded.len(), 9, "{:?}", recorded.keys());
+    let rec = patwin::record::read::read_recording(&mcap, &["/joints"]).unwrap();
+    let joints = rec.table("/joints").unwrap();
+    let last = joints.time_ns.len() - 1;
+    // The run's last tick: 10 000 ticks of 0.1 ms.
+    assert_eq!(joints.time_ns[last], 1_000_000_000);
+    assert_eq!(recorded["/joints"].0, 1_000_000_000);
+    // The recording's last poses, within one /tf period (pvaf records /tf at 200 Hz) of the end.
+    let tf_t = recorded["/tf"].0;
+    assert!(
+        (995_000_000..1_000_000_000).contains(&tf_t),
+        "last /tf at {tf_t} ns"
+    );
+    let tf =
+        <foxglove::schemas::FrameTransforms as foxglove::Decode>::decode(&recorded["/tf"].1[..])
+            .unwrap();
+    // world -> base, the arm's links, the operator and the wall.
+    assert!(tf.transforms.len() >= 7, "{}", tf.transforms.len());
+
+    let schemas = patwin::record::encode::channels()
+        .into_iter()
+        .map(|(_, _, def)| def.name)
+        .collect::<std::collections::BTreeSet<_>>()
+        .len();
+    // ws-protocol's client as it comes (foxglove.websocket.v1), and the SDK's names, alone or
+    // offered together: the newest offered is chosen.
+    for (offer, chosen) in [
+        (None, "foxglove.websocket.v1"),
+        (Some("foxglove.sdk.v1"), "foxglove.sdk.v1"),
+        (
+            Some("foxglove.sdk.v1.1,foxglove.sdk.v1"),
+            "foxglove.sdk.v1.1",
+        ),
+        (
+            Some("foxglove.websocket.v1,foxglove.sdk.v1"),
+            "foxglove.sdk.v1",
+        ),
+    ] {
+        let out = dir.join(format!("late-{}.json", offer.unwrap_or("default")));
+        let mut args = vec!["--all".to_string()];
+        if let Some(o) = offer {
+            args.extend(["--subprotocol".to_string(), o.to_string()]);
+        }
+        let (ok, err) = run_client(port, 1.0, &out, &args);
+        assert!(ok, "{offer:?}: {err}");
+        let doc: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        assert_eq!(doc["protocol"], chosen, "{offer:?}");
+        // The schemas came in the connection's schema table under v1.1 only (each once: /pa
+        // and /truth share theirs), inline otherwise.
+        let table = doc["schemaTable"].as_u64().unwrap();
+        if chosen == "foxglove.sdk.v1.1" {
+            assert_eq!(table as usize, schemas, "{chosen}: schemas in the table");
+        } else {
+            assert_eq!(table, 0, "{chosen}");
+        }
+        // Every topic: one message, the recording's last, at its log time, to the byte.
+        let received = doc["received"].as_object().unwrap();
+        let topics: Vec<&String> = received
+            .iter()
+            .filter(|(_, m)| !m.as_array().unwrap().is_empty())
+            .map(|(t, _)| t)
+            .collect();
+        assert_eq!(topics, recorded.keys().collect::<Vec<_>>(), "{chosen}");
+        for (topic, (t, data)) in &recorded {
+            let msgs = received[topic].as_array().unwrap();
+            assert_eq!(msgs.len(), 1, "{chosen}: {topic}: {} messages", msgs.len());
+            let live_t: u64 = msgs[0]["t"].as_str().unwrap().parse().unwrap();
+            assert_eq!(live_t, *t, "{chosen}: {topic}'s log time");
+            assert!(
+                unhex(msgs[0]["hex"].as_str().unwrap()) == *data,
+                "{chosen}: {topic} is not the recording's last message"
+            );
+        }
+        // Decoded: /joints is the recording's last row, /tf its last poses.
+        for field in ["position", "velocity", "torque", "current"] {
+            let live = series(&doc, "/joints", field);
+            assert_eq!(
+                live[0].1.as_slice(),
+                joints.column(field).unwrap().row(last),
+                "{chosen}: /joints.{field}"
+            );
+        }
+        let live_tf = received["/tf"][0]["msg"]["transforms"].as_array().unwrap();
+        assert_eq!(live_tf.len(), tf.transforms.len(), "{chosen}");
+        for (l, r) in live_tf.iter().zip(&tf.transforms) {
+            assert_eq!(l["parentFrameId"], r.parent_frame_id.as_str());
+            assert_eq!(l["childFrameId"], r.child_frame_id.as_str());
+            let (tr, rot) = (r.translation.unwrap(), r.rotation.unwrap());
+            let want = [tr.x, tr.y, tr.z, rot.x, rot.y, rot.z, rot.w];
+            let got = [
+                &l["translation"]["x"],
+                &l["translation"]["y"],
+                &l["translation"]["z"],
+                &l["rotation"]["x"],
+                &l["rotation"]["y"],
+                &l["rotation"]["z"],
+                &l["rotation"]["w"],
+            ]
+            .map(|v| v.as_f64().unwrap());
+            assert_eq!(got, want, "{chosen}: /tf {}", r.child_frame_id);
+        }
+    }
+    // A subprotocol the server does not speak is refused, as before.
+    let (ok, err) = run_client(
+        port,
+        1.0,
+        &dir.join("refused.json"),
+        &["--subprotocol".to_string(), "foxglove.sdk.v2".to_string()],
+    );
+    assert!(
+        !ok && err.contains("Unexpected server response: 400"),
+        "{err}"
+    );
+
+    // Ctrl-C ends the linger; the exit is the run's (1 s grades nothing: exit 2).
+    nix::sys::signal::kill(
+        nix::unistd::Pid::from_raw(run.id() as i32),
+        nix::sys::signal::Signal::SIGINT,
+    )
+    .unwrap();
+    let status = run.wait().unwrap();
+    let err = reader.join().unwrap();
+    assert_eq!(status.code(), Some(2), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The HTTP status and the `Sec-WebSocket-Protocol` answer of a WebSocket handshake offering
+/// `offer`.
+fn handshake(port: u16, offer: Option<&str>) -> (u16, Option<String>) {
+    let mut s = TcpStream::connect(("127.0.0.1", port)).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+    let mut req = format!(
+        "GET / HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n\
+         Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
+    );
+    if let Some(o) = offer {
+        req += &format!("Sec-WebSocket-Protocol: {o}\r\n");
+    }
+    req += "\r\n";
+    s.write_all(req.as_bytes()).unwrap();
+    let mut head = Vec::new();
+    let mut byte = [0u8; 1];
+    while !head.ends_with(b"\r\n\r\n") && s.read(&mut byte).unwrap() == 1 {
+        head.push(byte[0]);
+    }
+    let head = String::from_utf8_lossy(&head);
+    let status = head.split(' ').nth(1).unwrap().parse().unwrap();
+    let protocol = head.lines().find_map(|l| {
+        l.split_once(':')
+            .filter(|(k, _)| k.eq_ignore_ascii_case("sec-websocket-protocol"))
+            .map(|(_, v)| v.trim().to_string())
+    });
+    (status, protocol)
+}
+
+/// The vendored foxglove patch (vendor/foxglove/PATCHED.md) at the handshake itself: ws-protocol's
+/// subprotocol name is accepted and answered as itself, the SDK's names are preferred when
+/// offered with it, and names the server does not speak are still refused.
+#[test]
+fn the_handshake_accepts_ws_protocols_name_and_prefers_the_sdks() {
+    let server = patwin_cli::live::LiveServer::start("127.0.0.1", 0, Default::default()).unwrap();
+    let port = server.port();
+    for (offer, answer) in [
+        (Some("foxglove.websocket.v1"), Some("foxglove.websocket.v1")),
+        (Some("foxglove.sdk.v1"), Some("foxglove.sdk.v1")),
+        (Some("foxglove.sdk.v1.1"), Some("foxglove.sdk.v1.1")),
+        (
+            Some("foxglove.websocket.v1, foxglove.sdk.v1"),
+            Some("foxglove.sdk.v1"),
+        ),
+        (
+            Some("foxglove.sdk.v1.1, foxglove.websocket.v1"),
+            Some("foxglove.sdk.v1.1"),
+        ),
+        (Some("foxglove.websocket.v2"), None),
+        (Some("foxglove.websocket"), None),
+        (None, None),
+    ] {
+        let (status, protocol) = handshake(port, offer);
+        match answer {
+            Some(p) => {
+                assert_eq!(status, 101, "{offer:?}");
+                assert_eq!(protocol.as_deref(), Some(p), "{offer:?}");
+            }
+            None => assert_eq!(status, 400, "{offer:?}"),
+        }
+    }
+    server.stop();
 }

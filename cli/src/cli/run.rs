@@ -346,6 +346,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
                 ..crate::live::LiveOptions::default()
             },
             ts,
+            duration,
         ));
     }
     if !args.no_record {

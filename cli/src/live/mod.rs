@@ -5,13 +5,20 @@
 //!   not half-way through), with the scenario and patwin's version in the server info that
 //!   every client gets when it connects.
 //! - [`LiveSink`] is a [`TickSink`]: on the simulation thread it picks the ticks to send
-//!   (the per-tick topics at `rate_hz`, `/tf` at `tf_rate_hz`), paces the run against the wall
-//!   clock if asked, and hands them to the live thread through a bounded queue. When the queue
-//!   is full the tick is dropped and counted: a slow or vanished client never holds back the
-//!   loop, and the file sink, which never drops, is unaffected.
+//!   (the per-tick topics at `rate_hz`, `/tf` at `tf_rate_hz`, and the run's last tick and
+//!   last poses whatever the rates), paces the run against the wall clock if asked, and hands
+//!   them to the live thread through a bounded queue. When the queue is full the tick is
+//!   dropped and counted: a slow or vanished client never holds back the loop, and the file
+//!   sink, which never drops, is unaffected.
 //! - The live thread encodes with the recording's [`TickEncoder`] and logs to the server's
-//!   channels. `/robot_description` and `/scene` are sent again to each client that
-//!   subscribes to them, so a client that connects late draws the arm at once.
+//!   channels. Latched topics: `/robot_description` and `/scene` are sent again to each
+//!   client that subscribes to them, so a client that connects late draws the arm at once;
+//!   once the run has ended, so is the last message of every other topic (the run's last
+//!   state, as the recording ends).
+//! - Subprotocols: the server is the Foxglove SDK's, from `vendor/foxglove` (the published
+//!   crate plus a patch, vendor/foxglove/PATCHED.md): `foxglove.sdk.v1.1`, `foxglove.sdk.v1`
+//!   and `foxglove.websocket.v1` (ws-protocol's name of `foxglove.sdk.v1`, which the published
+//!   crate refuses with a 400; the crate has no option for it).
 
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
@@ -103,10 +110,17 @@ impl SinkExtra for LiveSummary {
     }
 }
 
-/// The messages a late subscriber gets at once: the latest of each latched channel.
+/// The messages a new subscriber gets at once: the latest of each latched channel (by topic).
+/// `/robot_description` and `/scene` (sent once, at t = 0) are latched from the start; the
+/// per-tick topics and `/tf` join when the run has ended. While the run goes on a subscriber
+/// gets their next message within a batch (16 ms at the default rate), where a latched copy
+/// beside the stream could repeat one it brings: the SDK registers a subscription before it
+/// calls `on_subscribe`. (For the same reason, a client that subscribes just as the last batch
+/// goes out can get its last messages twice, at the same log times.)
 #[derive(Default)]
 struct Latched {
     channels: HashMap<String, Arc<RawChannel>>,
+    /// Log time (ns) and encoded message.
     last: HashMap<String, (u64, Vec<u8>)>,
 }
 
@@ -202,14 +216,21 @@ impl LiveServer {
         self.handle.client_count()
     }
 
-    /// The sink that feeds this server.
-    pub fn sink(&self, opts: &LiveOptions, ts_s: f64) -> LiveSink {
+    /// The sink that feeds this server, for a run of `duration_s` seconds at a control period
+    /// of `ts_s` seconds (the run's last tick is sent whatever the rate).
+    pub fn sink(&self, opts: &LiveOptions, ts_s: f64, duration_s: f64) -> LiveSink {
+        // The last tick's log time, as the run stamps it: (duration / ts) ticks of ts each.
+        let steps = (duration_s / ts_s).round();
         LiveSink {
             ctx: self.ctx.clone(),
             latched: self.latched.clone(),
             url: self.url(),
             tick_every: ((1.0 / opts.rate_hz.max(1e-9)) / ts_s).round().max(1.0) as u64,
             tf_period_ns: (1e9 / opts.tf_rate_hz.max(1e-9)).round() as u64,
+            end_ns: (steps * ts_s * 1e9).round() as u64,
+            half_tick_ns: (ts_s * 0.5e9).round() as u64,
+            held_tf: None,
+            last_due: false,
             pace: opts.pace,
             queue: opts.queue.max(1),
             tx: None,
@@ -238,6 +259,14 @@ pub struct LiveSink {
     url: String,
     tick_every: u64,
     tf_period_ns: u64,
+    /// Log time of the run's last tick (ns), sent whatever the rate.
+    end_ns: u64,
+    half_tick_ns: u64,
+    /// The newest poses not sent (off the `/tf` schedule), as a tick with only poses: sent
+    /// when the run ends, so that the last `/tf` is the recording's.
+    held_tf: Option<Tick>,
+    /// The tick `wants` accepted is the run's last.
+    last_due: bool,
     pace: f64,
     queue: usize,
     /// Ticks for the live thread, each with whether its per-tick topics are due (else only
@@ -274,18 +303,26 @@ impl LiveSink {
 }
 
 impl LiveSink {
-    /// Hands the pending ticks to the live thread, or drops them (counted) if it is behind.
-    fn flush(&mut self) {
+    /// Hands the pending ticks to the live thread, or drops them (counted) if it is behind;
+    /// with `wait` (the run has ended: nothing to hold back) it waits for room instead.
+    fn flush(&mut self, wait: bool) {
         if self.pending.is_empty() {
             return;
         }
         let batch = std::mem::replace(&mut self.pending, Vec::with_capacity(BATCH));
         let n = batch.len() as u64;
-        match self.tx.as_ref().map(|tx| tx.try_send(batch)) {
-            Some(Ok(())) => self.sent += n,
-            Some(Err(TrySendError::Full(_) | TrySendError::Disconnected(_))) | None => {
-                self.dropped += n
-            }
+        let sent = match &self.tx {
+            Some(tx) if wait => tx.send(batch).is_ok(),
+            Some(tx) => match tx.try_send(batch) {
+                Ok(()) => true,
+                Err(TrySendError::Full(_) | TrySendError::Disconnected(_)) => false,
+            },
+            None => false,
+        };
+        if sent {
+            self.sent += n;
+        } else {
+            self.dropped += n;
         }
     }
 }
@@ -340,9 +377,12 @@ impl TickSink for LiveSink {
     fn wants(&mut self, time_ns: u64, has_poses: bool) -> bool {
         let k = self.ticks;
         self.ticks += 1;
+        self.last_due = time_ns + self.half_tick_ns >= self.end_ns;
         self.tf_due = has_poses && time_ns >= self.next_tf_ns;
-        self.rate_due = k.is_multiple_of(self.tick_every);
-        self.rate_due || self.tf_due
+        self.rate_due = k.is_multiple_of(self.tick_every) || self.last_due;
+        // Every tick with poses: those off the /tf schedule are held for the end (at the
+        // recording's /tf rate, 200 Hz by default; most are on the per-tick grid anyway).
+        self.rate_due || has_poses
     }
 
     fn push(&mut self, mut tick: Tick) -> Result<(), SinkError> {
@@ -354,18 +394,30 @@ impl TickSink for LiveSink {
             if self.next_tf_ns <= tick.time_ns {
                 self.next_tf_ns = tick.time_ns + self.tf_period_ns;
             }
-        } else {
-            tick.poses = None;
+            self.held_tf = None;
+        } else if let Some(poses) = tick.poses.take() {
+            self.held_tf = Some(Tick {
+                time_ns: tick.time_ns,
+                poses: Some(poses),
+                ..Tick::default()
+            });
         }
-        self.pending.push((tick, self.rate_due));
+        if self.rate_due || tick.poses.is_some() {
+            self.pending.push((tick, self.rate_due));
+        }
         if self.pending.len() >= BATCH {
-            self.flush();
+            self.flush(false);
         }
         Ok(())
     }
 
     fn close(&mut self) -> Result<SinkReport, SinkError> {
-        self.flush();
+        // The last poses, newer than the last /tf sent (also after a divergence, whose tick
+        // carries poses); then the rest, the run's last tick among them, waiting for room.
+        if let Some(tf) = self.held_tf.take() {
+            self.pending.push((tf, false));
+        }
+        self.flush(true);
         self.tx = None;
         if let Some(t) = self.thread.take() {
             let _ = t.join();
@@ -379,7 +431,8 @@ impl TickSink for LiveSink {
 }
 
 /// Encodes what arrives and logs it to the channels (the server drops for a client that does
-/// not keep up; this thread never waits for one).
+/// not keep up; this thread never waits for one). When the run has ended, the last message of
+/// each channel is latched.
 fn live_thread(
     rx: Receiver<Vec<(Tick, bool)>>,
     mut encoder: TickEncoder,
@@ -396,6 +449,8 @@ fn live_thread(
             }
         }
     }
+    // The last message logged per slot (buffers reused: no allocation per message).
+    let mut last: HashMap<usize, (u64, Vec<u8>)> = HashMap::new();
     for (tick, per_tick) in rx.iter().flatten() {
         let _ = encoder.write_tick(&tick, &mut |slot, t, data| {
             if !per_tick && slot != TF {
@@ -403,8 +458,20 @@ fn live_thread(
             }
             if let Some(ch) = by_slot.get(&slot) {
                 ch.log_with_meta(data, foxglove::PartialMetadata { log_time: Some(t) });
+                let (time, buf) = last.entry(slot).or_default();
+                *time = t;
+                buf.clear();
+                buf.extend_from_slice(data);
             }
             Ok::<(), ()>(())
         });
+    }
+    // The run has ended (the sink closed the queue): its last state is latched.
+    let mut l = latched.lock().unwrap_or_else(|e| e.into_inner());
+    for (slot, message) in last {
+        if let Some(ch) = by_slot.get(&slot) {
+            l.channels.insert(ch.topic().to_string(), ch.clone());
+            l.last.insert(ch.topic().to_string(), message);
+        }
     }
 }

@@ -1,16 +1,24 @@
 // A real Foxglove WebSocket client (@foxglove/ws-protocol over ws) for cli/tests/live_client.rs
 // and benches/live.rs.
 //
-//   node client.mjs URL OUT.json SECONDS [--stall | --layout LAYOUT.json ...]
+//   node client.mjs URL OUT.json SECONDS [--subprotocol NAME[,NAME...]]
+//                   [--stall | --all | --layout LAYOUT.json ...]
 //
-// Subscribes to /joints, /pa, /tf and /robot_description, decodes every message with the
-// protobuf schema the server advertised (protobufjs' descriptor extension) and writes, after
-// SECONDS, one JSON document: the server info, and per topic the log times (ns, as strings) and
-// the decoded messages. With --stall it subscribes and then stops reading the socket: a client
-// that has gone away without closing. With --layout it also subscribes to every topic the
-// Foxglove layouts name, as Foxglove's panels would, and reports under `layout` what each of
-// their message paths (`/pa.task_position[0]`) reads from the last message of its topic, and
-// how many messages each topic the 3D panel draws brought.
+// Offers the WebSocket subprotocols NAME (default: FoxgloveClient's own,
+// "foxglove.websocket.v1", as a tool built on ws-protocol offers it), subscribes to /joints,
+// /pa, /tf and /robot_description, decodes every message with the protobuf schema the server
+// advertised (protobufjs' descriptor extension) and writes, after SECONDS, one JSON document:
+// the subprotocol the server chose, the server info, and per topic the log times (ns, as
+// strings) and the decoded messages. Under "foxglove.sdk.v1.1" the channels name their schema
+// by an id of the connection's schema table, which the advertisements carry beside the
+// channels (ws-protocol's client passes on only the channels): the client reads that table
+// from the same messages, and counts its schemas (`schemaTable`). With --stall it subscribes
+// and then stops reading the socket: a client that has gone away without closing. With --all
+// it subscribes to every topic advertised and also reports each message's bytes (`hex`). With
+// --layout it also subscribes to every topic the Foxglove layouts name, as Foxglove's panels
+// would, and reports under `layout` what each of their message paths (`/pa.task_position[0]`)
+// reads from the last message of its topic, and how many messages each topic the 3D panel
+// draws brought. A refused connection is an error: exit 1, the reason on stderr.
 import { createRequire } from "node:module";
 import { writeFileSync } from "node:fs";
 import WebSocket from "ws";
@@ -22,13 +30,31 @@ const descriptor = require("protobufjs/ext/descriptor");
 
 import { readFileSync } from "node:fs";
 
-const [url, out, seconds, mode, ...layoutFiles] = process.argv.slice(2);
-const stall = mode === "--stall";
+const [url, out, seconds, ...options] = process.argv.slice(2);
+let subprotocols = [FoxgloveClient.SUPPORTED_SUBPROTOCOL];
+let stall = false;
+let all = false;
+const layoutFiles = [];
+for (let i = 0; i < options.length; i++) {
+  const option = options[i];
+  if (option === "--subprotocol") {
+    subprotocols = options[++i].split(",");
+  } else if (option === "--stall") {
+    stall = true;
+  } else if (option === "--all") {
+    all = true;
+  } else if (option === "--layout") {
+    while (i + 1 < options.length && !options[i + 1].startsWith("--")) layoutFiles.push(options[++i]);
+  } else {
+    console.error(`client: unknown option ${option}`);
+    process.exit(2);
+  }
+}
 const wanted = ["/joints", "/pa", "/tf", "/robot_description"];
 // The layouts' message paths (plots, raw messages) and the topics their 3D panels draw.
 const layoutPaths = new Set();
 const layoutTopics = new Set();
-if (mode === "--layout") {
+if (layoutFiles.length) {
   for (const file of layoutFiles) {
     const layout = JSON.parse(readFileSync(file, "utf8"));
     for (const config of Object.values(layout.configById)) {
@@ -43,9 +69,15 @@ if (mode === "--layout") {
   for (const p of layoutPaths) layoutTopics.add(p.split(".")[0]);
   for (const t of layoutTopics) if (!wanted.includes(t)) wanted.push(t);
 }
-// The Foxglove SDK's server speaks the protocol as "foxglove.sdk.v1" (what the Foxglove app asks
-// for); its messages are those of ws-protocol's "foxglove.websocket.v1".
-const ws = new WebSocket(url, ["foxglove.sdk.v1"]);
+const ws = new WebSocket(url, subprotocols);
+// foxglove.sdk.v1.1's schema table: registered before FoxgloveClient's handler, so that the
+// schemas of an advertisement are known when its channels arrive.
+const schemaTable = new Map();
+ws.on("message", (data, isBinary) => {
+  if (isBinary) return;
+  const msg = JSON.parse(data.toString());
+  if (msg.op === "advertise") for (const s of msg.schemas ?? []) schemaTable.set(s.id, s);
+});
 const client = new FoxgloveClient({ ws });
 const decoders = new Map();
 const topics = new Map();
@@ -61,13 +93,21 @@ client.on("error", (e) => {
 });
 client.on("advertise", (channels) => {
   for (const ch of channels) {
+    if (all && !wanted.includes(ch.topic)) {
+      wanted.push(ch.topic);
+      received[ch.topic] = [];
+    }
     if (!wanted.includes(ch.topic)) continue;
+    // Inline (foxglove.websocket.v1, foxglove.sdk.v1) or from the schema table (v1.1).
+    const table = ch.schemaId === undefined ? undefined : schemaTable.get(ch.schemaId);
+    const schemaName = table ? table.name : ch.schemaName;
+    const schema = table ? table.data : ch.schema;
     let decode;
     if (ch.encoding === "protobuf") {
-      const bytes = Buffer.from(ch.schema, "base64");
+      const bytes = Buffer.from(schema, "base64");
       const set = descriptor.FileDescriptorSet.decode(bytes);
       const root = protobuf.Root.fromDescriptor(set);
-      const type = root.lookupType(ch.schemaName);
+      const type = root.lookupType(schemaName);
       decode = (data) =>
         type.toObject(type.decode(data), { longs: String, defaults: true, arrays: true });
     } else {
@@ -86,7 +126,9 @@ client.on("advertise", (channels) => {
 client.on("message", ({ subscriptionId, timestamp, data }) => {
   const topic = topics.get(subscriptionId);
   const buf = Buffer.from(data.buffer, data.byteOffset, data.byteLength);
-  received[topic].push({ t: timestamp.toString(), msg: decoders.get(subscriptionId)(buf) });
+  const entry = { t: timestamp.toString(), msg: decoders.get(subscriptionId)(buf) };
+  if (all) entry.hex = buf.toString("hex");
+  received[topic].push(entry);
 });
 // A message path's value in a decoded message: `/topic.field[index].field...`.
 function resolve(path) {
@@ -106,6 +148,10 @@ setTimeout(() => {
     paths: Object.fromEntries([...layoutPaths].map((p) => [p, resolve(p) ?? null])),
     topics: Object.fromEntries([...layoutTopics].map((t) => [t, (received[t] ?? []).length])),
   };
-  writeFileSync(out, JSON.stringify({ serverInfo, received, layout }));
+  const protocol = ws.protocol;
+  writeFileSync(
+    out,
+    JSON.stringify({ protocol, schemaTable: schemaTable.size, serverInfo, received, layout }),
+  );
   process.exit(0);
 }, Number(seconds) * 1000);

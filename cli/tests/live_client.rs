@@ -61,6 +61,10 @@ fn wait_for(port: u16) {
     }
 }
 
+/// The tests that run `patwin run --live` take turns: the real-time one measures the pace it
+/// sees, and a run beside it at `--pace 0` (with its clients) takes the CPU it needs.
+static LIVE_RUN: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// The layouts that ship in `foxglove/`.
 const LAYOUTS: [&str; 2] = ["patwin-layout.json", "patwin-layout-joint.json"];
 
@@ -112,6 +116,7 @@ fn series(doc: &Value, topic: &str, field: &str) -> Vec<(u64, Vec<f64>)> {
 #[test]
 fn a_real_client_sees_the_recordings_values_at_the_rates_asked_for() {
     npm_ci();
+    let _turn = LIVE_RUN.lock().unwrap_or_else(|e| e.into_inner());
     let dir = std::env::temp_dir().join(format!("patwin-test-live-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
@@ -299,6 +304,7 @@ fn unhex(s: &str) -> Vec<u8> {
 #[test]
 fn a_client_that_connects_after_the_run_gets_its_last_state_under_every_subprotocol() {
     npm_ci();
+    let _turn = LIVE_RUN.lock().unwrap_or_else(|e| e.into_inner());
     let dir = std::env::temp_dir().join(format!("patwin-test-live-late-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();

@@ -294,6 +294,16 @@ fn last_messages(mcap: &Path) -> BTreeMap<String, (u64, Vec<u8>)> {
     last
 }
 
+/// A `patwin run --live` that stays up until Ctrl-C, killed if the test fails before it ends.
+struct Lingering(std::process::Child);
+
+impl Drop for Lingering {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
 fn unhex(s: &str) -> Vec<u8> {
     (0..s.len())
         .step_by(2)
@@ -312,18 +322,20 @@ fn a_client_that_connects_after_the_run_gets_its_last_state_under_every_subproto
     let port = free_port();
     let scenario = common::scenario_path("pvaf");
     // 1 s of pvaf as fast as it runs; then the server stays up (until Ctrl-C, below).
-    let mut run = Command::new(env!("CARGO_BIN_EXE_patwin"))
-        .args(["run", scenario.to_str().unwrap(), "--live", "--port"])
-        .arg(port.to_string())
-        .args(["--duration", "1", "--pace", "0", "--live-rate", "500"])
-        .args(["--quiet", "--out"])
-        .arg(&mcap)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut run = Lingering(
+        Command::new(env!("CARGO_BIN_EXE_patwin"))
+            .args(["run", scenario.to_str().unwrap(), "--live", "--port"])
+            .arg(port.to_string())
+            .args(["--duration", "1", "--pace", "0", "--live-rate", "500"])
+            .args(["--quiet", "--out"])
+            .arg(&mcap)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap(),
+    );
     let (tx, rx) = std::sync::mpsc::channel();
-    let stderr = run.stderr.take().unwrap();
+    let stderr = run.0.stderr.take().unwrap();
     let reader = std::thread::spawn(move || {
         let mut all = String::new();
         for line in std::io::BufReader::new(stderr).lines() {
@@ -462,11 +474,11 @@ fn a_client_that_connects_after_the_run_gets_its_last_state_under_every_subproto
 
     // Ctrl-C ends the linger; the exit is the run's (1 s grades nothing: exit 2).
     nix::sys::signal::kill(
-        nix::unistd::Pid::from_raw(run.id() as i32),
+        nix::unistd::Pid::from_raw(run.0.id() as i32),
         nix::sys::signal::Signal::SIGINT,
     )
     .unwrap();
-    let status = run.wait().unwrap();
+    let status = run.0.wait().unwrap();
     let err = reader.join().unwrap();
     assert_eq!(status.code(), Some(2), "{err}");
     let _ = std::fs::remove_dir_all(&dir);

@@ -83,11 +83,17 @@ fn a_lower_rate_keeps_every_nth_tick_and_every_contact_tick() {
     }
 
     // /contact: the grid, plus every tick in contact and the one after it ends.
-    let (a, b) = (full.table("/contact").unwrap(), low.table("/contact").unwrap());
+    let (a, b) = (
+        full.table("/contact").unwrap(),
+        low.table("/contact").unwrap(),
+    );
     let contact: Vec<bool> = (0..a.len()).map(|i| in_contact(a, i)).collect();
     let touched = contact.iter().filter(|&&c| c).count();
     assert!(touched > 3000, "the finger touched for {touched} ticks");
-    assert!(!contact[a.len() - 1], "the contact ended before the run did");
+    assert!(
+        !contact[a.len() - 1],
+        "the contact ended before the run did"
+    );
     let kept: Vec<usize> = (0..a.len())
         .filter(|&i| i % every == 0 || contact[i] || (i > 0 && contact[i - 1]))
         .collect();
@@ -99,7 +105,10 @@ fn a_lower_rate_keeps_every_nth_tick_and_every_contact_tick() {
     assert!(b.len() < a.len() / 2);
 
     // /tf keeps its 200 Hz; the file is smaller, and the summary says how large it is.
-    let (sa, sb) = (summarize(&full_path).unwrap(), summarize(&low_path).unwrap());
+    let (sa, sb) = (
+        summarize(&full_path).unwrap(),
+        summarize(&low_path).unwrap(),
+    );
     assert_eq!(sa.count("/tf"), 200);
     assert_eq!(sb.count("/tf"), 200);
     let bytes = std::fs::metadata(&low_path).unwrap().len();

@@ -356,7 +356,11 @@ impl RecordSpec {
         };
         let tick_hz = 1.0 / ts;
         let every = (tick_hz / rate).round();
-        if rate > 0.0 && rate.is_finite() && every >= 1.0 && (every * rate - tick_hz).abs() <= 1e-9 * tick_hz {
+        if rate > 0.0
+            && rate.is_finite()
+            && every >= 1.0
+            && (every * rate - tick_hz).abs() <= 1e-9 * tick_hz
+        {
             return Ok(every as u64);
         }
         let examples = [1u32, 2, 5, 10, 100]

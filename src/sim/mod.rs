@@ -30,9 +30,7 @@ pub use objectives::{
     Verdict,
 };
 pub use session::{Sensed, Sim, WrongCurrents};
-pub use sink::{
-    FileSink, ObserverSink, SinkError, SinkExtra, SinkReport, TickHeader, TickSink,
-};
+pub use sink::{FileSink, ObserverSink, SinkError, SinkExtra, SinkReport, TickHeader, TickSink};
 pub use summary::{
     Ending, Failure, FailureKind, JointSaturation, RunFailure, SafetySummary, Summary, TickCost,
 };

@@ -25,7 +25,12 @@ pub struct RunArgs {
     /// Rate of the recording's per-tick topics (Hz, a whole divisor of the tick rate),
     /// overriding the scenario's `record.rate_hz`; /contact stays at the tick rate while a
     /// contact is active.
-    #[arg(long, value_name = "HZ", conflicts_with = "no_record", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "HZ",
+        conflicts_with = "no_record",
+        allow_negative_numbers = true
+    )]
     pub record_rate: Option<f64>,
     /// Simulated duration (s), overriding the scenario's.
     #[arg(long, allow_negative_numbers = true)]
@@ -340,7 +345,8 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
     }
     if !args.no_record {
         let ticks = (setup.duration_s() / ts).round();
-        let in_contact = setup.environment().wall().is_some() || setup.environment().operator().is_some();
+        let in_contact =
+            setup.environment().wall().is_some() || setup.environment().operator().is_some();
         check_space(&out, ticks, record_every, in_contact)?;
     }
     let duration = setup.duration_s();
@@ -377,6 +383,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
                 ..crate::live::LiveOptions::default()
             },
             ts,
+            duration,
         ));
     }
     if !args.no_record {

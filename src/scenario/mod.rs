@@ -11,7 +11,7 @@ pub mod wave;
 use std::path::{Path, PathBuf};
 
 pub use commands::{CommandError, CommandGenerator};
-pub use realism::{Profile, Realism, RealismSpec};
+pub use realism::{CurrentNoiseSpec, EncoderNoiseSpec, PerJoint, Profile, Realism, RealismSpec};
 pub use setup::Setup;
 pub use spec::{ContactBody, ObjectiveThreshold, Scenario, VerdictSpec};
 pub use task_space::{TaskMap, TaskSpace};

@@ -3,12 +3,13 @@
 //!
 //! A named profile gives every value; the block's other fields override the profile's one by
 //! one. `ideal` is the twin as the paper's analysis sees it (no delay, an ideal current source,
-//! Coulomb friction, rigid gears, rounding encoders, the nominal model equal to the truth);
-//! `realistic` is the YR-UPJ3 as it plausibly is (values and sources in `robot/README.md`).
+//! Coulomb friction, rigid gears, rounding encoders, noiseless sensors, the nominal model equal
+//! to the truth); `realistic` is the YR-UPJ3 as it plausibly is (values and sources in
+//! `robot/README.md`).
 
 use serde::{Deserialize, Serialize};
 
-use crate::twin::Quantization;
+use crate::twin::{NoiseParams, Quantization};
 
 /// A named set of realism values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -120,6 +121,37 @@ pub struct ModelErrorSpec {
     pub mass: Option<PerJoint>,
 }
 
+/// The encoders' noise (`realism.encoder_noise`): Gaussian, of standard deviation
+/// `level_counts`, white at the sample rate or, with `cutoff_hz`, low-passed by a first order
+/// (see [`crate::twin::noise`]). Each field given overrides only itself; an absent one is the
+/// profile's.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EncoderNoiseSpec {
+    /// Standard deviation in encoder counts, per joint (0: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub level_counts: Option<PerJoint>,
+    /// Cutoff of the first-order low-pass (Hz, at most the Nyquist frequency 1/(2 ts));
+    /// absent: white.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cutoff_hz: Option<f64>,
+}
+
+/// The drives' current-sensor noise (`realism.current_noise`): as [`EncoderNoiseSpec`], its
+/// level in amperes. The drive's current loop regulates the sensed current, so the motor's
+/// current carries the noise (see [`crate::twin::actuator`]).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CurrentNoiseSpec {
+    /// Standard deviation in amperes (motor side), per joint (0: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub level_a: Option<PerJoint>,
+    /// Cutoff of the first-order low-pass (Hz, at most the Nyquist frequency 1/(2 ts));
+    /// absent: white.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cutoff_hz: Option<f64>,
+}
+
 /// The `realism` block: a profile and any values that differ from it.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -153,6 +185,15 @@ pub struct RealismSpec {
     /// the others stay the profile's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model_error: Option<ModelErrorSpec>,
+    /// The seed of the sensors' noise (one stream per sensor per joint); default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+    /// The encoders' noise; absent: the profile's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub encoder_noise: Option<EncoderNoiseSpec>,
+    /// The current sensors' noise; absent: the profile's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub current_noise: Option<CurrentNoiseSpec>,
 }
 
 impl RealismSpec {
@@ -192,6 +233,12 @@ pub struct Realism {
     pub friction_error: Vec<f64>,
     /// Relative error of the nominal link masses, per moving link.
     pub mass_error: Vec<f64>,
+    /// The seed of the sensors' noise streams.
+    pub noise_seed: u64,
+    /// Per joint: the encoder's noise (level in counts), `None` where exact.
+    pub encoder_noise: Vec<Option<NoiseParams>>,
+    /// Per joint: the current sensor's noise (level in A), `None` where exact.
+    pub current_noise: Vec<Option<NoiseParams>>,
 }
 
 /// The `realistic` profile's values (sources in `robot/README.md`, "Realism").
@@ -212,15 +259,25 @@ pub mod realistic {
     pub const FRICTION_ERROR: f64 = -0.10;
     /// Link masses: 5 % too large.
     pub const MASS_ERROR: f64 = 0.05;
+    /// Encoder noise, counts RMS: the last count of an interpolating 17-bit motor encoder
+    /// flickers by about ±1 count at rest, taken as ±2σ (ours). White.
+    pub const ENCODER_NOISE_COUNTS: f64 = 0.5;
+    /// Current-sensor noise, as a fraction of the drive's full scale (its current limit): 0.2 %
+    /// RMS, about 4 LSB of a 12-bit ADC over ±full scale, inside the 0.1-0.5 % typical of
+    /// shunt and Hall sensing (ours). White: the sensor's bandwidth is far above 5 kHz.
+    pub const CURRENT_NOISE_FULL_SCALE: f64 = 0.002;
 }
 
 impl RealismSpec {
     /// The values for an arm whose robot files give the gears `robot_gears` (per joint,
     /// `(stiffness, damping)` or `None`: the `realistic` profile's flexible joints unless the
-    /// block gives its own `flexibility`); an error names the field (under `realism.`).
+    /// block gives its own `flexibility`) and the drives' current limits `current_limits_a`
+    /// (per joint, A: the full scale of the `realistic` current sensors); an error names the
+    /// field (under `realism.`).
     pub fn resolve(
         &self,
         robot_gears: &[Option<(f64, f64)>],
+        current_limits_a: &[f64],
     ) -> Result<Realism, crate::field::FieldError> {
         let n = robot_gears.len();
         let field =
@@ -339,6 +396,61 @@ impl RealismSpec {
                 None => Ok(v),
             }
         };
+        // Sensor noise: a level per joint (the block's, else the profile's), a cutoff for all.
+        let noise = |name: &str,
+                     unit: &str,
+                     level: Option<&PerJoint>,
+                     cutoff_hz: Option<f64>,
+                     realistic: &dyn Fn(usize) -> f64|
+         -> Result<Vec<Option<NoiseParams>>, crate::field::FieldError> {
+            let levels = match level {
+                Some(p) => p.values(n, format!("realism.{name}.{unit}"))?,
+                None if real => (0..n).map(realistic).collect(),
+                None => vec![0.0; n],
+            };
+            let params = |level| NoiseParams { level, cutoff_hz };
+            if let Some((i, p)) = (levels.iter().map(|&l| params(l)).enumerate())
+                .find(|(_, p)| p.check_level().is_err())
+            {
+                let reason = p.check_level().unwrap_err();
+                return Err(field(&format!("{name}.{unit}[{i}]"), reason));
+            }
+            if let Some(f) = cutoff_hz
+                && !(f > 0.0 && f.is_finite())
+            {
+                // The Nyquist bound needs ts: the twin checks it (`NoiseParams::check_cutoff`).
+                return Err(field(
+                    &format!("{name}.cutoff_hz"),
+                    format!("{f} Hz must be > 0 (absent: white noise)"),
+                ));
+            }
+            Ok(levels
+                .into_iter()
+                .map(|l| (l > 0.0).then(|| params(l)))
+                .collect())
+        };
+        if current_limits_a.len() != n {
+            return Err(field(
+                "current_noise",
+                format!("{} current limits for {n} joints", current_limits_a.len()),
+            ));
+        }
+        let enc = self.encoder_noise.clone().unwrap_or_default();
+        let cur = self.current_noise.clone().unwrap_or_default();
+        let encoder_noise = noise(
+            "encoder_noise",
+            "level_counts",
+            enc.level_counts.as_ref(),
+            enc.cutoff_hz,
+            &|_| realistic::ENCODER_NOISE_COUNTS,
+        )?;
+        let current_noise = noise(
+            "current_noise",
+            "level_a",
+            cur.level_a.as_ref(),
+            cur.cutoff_hz,
+            &|j| realistic::CURRENT_NOISE_FULL_SCALE * current_limits_a[j],
+        )?;
         Ok(Realism {
             profile: self.profile,
             delay_ticks,
@@ -356,6 +468,9 @@ impl RealismSpec {
             )?,
             friction_error: errors("friction", &me.friction, realistic::FRICTION_ERROR)?,
             mass_error: errors("mass", &me.mass, realistic::MASS_ERROR)?,
+            noise_seed: self.seed.unwrap_or(0),
+            encoder_noise,
+            current_noise,
         })
     }
 }

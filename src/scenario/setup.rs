@@ -301,10 +301,13 @@ fn resolve_realism(s: &Scenario, description: &RobotDescription, b: &mut Problem
                 .map(|k| (k, j.motor.gear_damping.unwrap_or(0.0)))
         })
         .collect();
-    s.realism.resolve(&gears).unwrap_or_else(|e| {
+    let limits: Vec<f64> = (description.joints.iter())
+        .map(|j| j.motor.current_limit)
+        .collect();
+    s.realism.resolve(&gears, &limits).unwrap_or_else(|e| {
         b.push(&e.path, e.reason);
         RealismSpec::profile(Profile::Ideal)
-            .resolve(&gears)
+            .resolve(&gears, &limits)
             .expect("the ideal profile resolves")
     })
 }
@@ -329,10 +332,33 @@ fn build_twin(
     let mut params = TwinParams::from_description(&robot.description);
     params.ts = s.ts_s;
     params.solver_iterations = s.twin.solver_iterations;
+    params.noise_seed = realism.noise_seed;
     params.actuator = ActuatorParams {
         delay_ticks: realism.delay_ticks,
         amplifier_bandwidth_hz: realism.amplifier_bandwidth_hz,
     };
+    // A cutoff is checked against ts even where no joint is noisy.
+    let cutoffs = [
+        (
+            "encoder_noise",
+            s.realism.encoder_noise.as_ref().and_then(|e| e.cutoff_hz),
+        ),
+        (
+            "current_noise",
+            s.realism.current_noise.as_ref().and_then(|c| c.cutoff_hz),
+        ),
+    ];
+    let cutoff_ok = cutoffs.map(|(key, cutoff_hz)| {
+        let noise = crate::twin::NoiseParams {
+            level: 0.0,
+            cutoff_hz,
+        };
+        let check = noise.check_cutoff(s.ts_s);
+        if let Err(reason) = &check {
+            b.push(&format!("realism.{key}.cutoff_hz"), reason.clone());
+        }
+        check.is_ok()
+    });
     for (field, v) in [
         ("twin.torque_constant_scale", s.twin.torque_constant_scale),
         ("twin.friction_scale", s.twin.friction_scale),
@@ -353,6 +379,9 @@ fn build_twin(
         }
         j.flex =
             realism.flexibility[i].map(|(stiffness, damping)| FlexParams { stiffness, damping });
+        // (A refused cutoff is reported above, not again by the twin.)
+        j.encoder_noise = realism.encoder_noise[i].filter(|_| cutoff_ok[0]);
+        j.current_noise = realism.current_noise[i].filter(|_| cutoff_ok[1]);
         if let Some(f) = j.flex {
             // The link side meets the spring explicitly: keep ts·√(k/J_l) small.
             let jl = links[i];

@@ -12,10 +12,16 @@
 //! during a physics step is the lag's *mean* current over the step (its exact response to the
 //! held input, integrated), so the impulse a step delivers is exact at any `ωa·ts`. The drive
 //! then clamps to its current limit.
+//!
+//! The amplifier's loop regulates the current its sensor reads, so the sensor's noise n
+//! (`realism.current_noise`, [`crate::twin::noise`]) enters with the reference: the motor's
+//! current is the lag's response to `due − n` (an ideal source: `due − n` itself), and the
+//! sensor reads that current plus n.
 
 use std::collections::VecDeque;
 
 use crate::twin::motor::Motor;
+use crate::twin::noise::NoiseSource;
 
 /// Delay and amplifier of one joint (the motor itself is [`Motor`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -78,6 +84,8 @@ pub struct Actuator {
     /// Commands waiting to act, oldest first (`delay_ticks` of them).
     pending: VecDeque<f64>,
     lag: Option<AmplifierLag>,
+    /// The current sensor's noise (A); `None`: an exact sensor.
+    sensor_noise: Option<NoiseSource>,
 }
 
 impl Actuator {
@@ -89,20 +97,31 @@ impl Actuator {
             lag: params
                 .amplifier_bandwidth_hz
                 .map(|f| AmplifierLag::new(f, ts)),
+            sensor_noise: None,
         }
     }
 
+    /// The same chain with a noisy current sensor (one sample per [`Actuator::step`]).
+    pub fn with_sensor_noise(mut self, noise: NoiseSource) -> Self {
+        self.sensor_noise = Some(noise);
+        self
+    }
+
     /// Takes the command set for this tick (A); returns the current that flows during the coming
-    /// step (A): the command of `delay_ticks` ago, through the lag, saturated. A non-finite
-    /// command is refused by the drive (zero current).
+    /// step (A): the command of `delay_ticks` ago, less the current sensor's noise, through
+    /// the lag, saturated. A non-finite command is refused by the drive (zero current).
     pub fn step(&mut self, command: f64) -> f64 {
         let command = if command.is_finite() { command } else { 0.0 };
-        let due = if self.pending.is_empty() {
+        let mut due = if self.pending.is_empty() {
             command
         } else {
             self.pending.push_back(command);
             self.pending.pop_front().unwrap_or(0.0)
         };
+        if let Some(noise) = &mut self.sensor_noise {
+            // The loop drives the sensed current, I + n, to the reference.
+            due -= noise.sample();
+        }
         let current = match &mut self.lag {
             Some(lag) => lag.step(due),
             None => due,

@@ -2,8 +2,9 @@
 //! through current commands, with viscous and Coulomb joint friction, reflected rotor inertia,
 //! joint limits and quantized encoders, and the non-idealities of a real arm when its
 //! parameters ask for them: a delayed, lagging current drive ([`actuator`]), a static friction
-//! peak ([`friction`]), flexible gears with the encoder on the rotor ([`flex`]) and truncating
-//! encoders ([`encoder`]).
+//! peak ([`friction`]), flexible gears with the encoder on the rotor ([`flex`]), truncating
+//! encoders ([`encoder`]) and noisy sensors ([`noise`]: the encoder's reading and the drive's
+//! current sensor).
 //!
 //! The twin knows nothing of controllers: it takes currents and gives sensed angles. Its true
 //! parameters ([`TwinParams`]) are kept apart from the controller's nominal ones.
@@ -33,6 +34,7 @@ pub mod flex;
 pub mod forces;
 pub mod friction;
 pub mod motor;
+pub mod noise;
 pub mod params;
 pub mod state;
 pub mod wrench;
@@ -50,6 +52,7 @@ pub use flex::{FlexParams, FlexibleJoint};
 pub use forces::BodyWrenches;
 pub use friction::DryFriction;
 pub use motor::Motor;
+pub use noise::{NoiseParams, NoiseSource, Sensor};
 pub use params::{DEFAULT_TS, TwinJointParams, TwinParams};
 
 use crate::robot::description::RobotDescription;
@@ -92,6 +95,8 @@ pub struct Twin {
     arm: ArmHandles,
     params: TwinParams,
     encoders: Vec<Encoder>,
+    /// The noise of each encoder's reading (counts; `None`: exact).
+    encoder_noise: Vec<Option<NoiseSource>>,
     actuators: Vec<Actuator>,
     /// Dry friction per joint; the joints in `stribeck` get their bound set every step.
     friction: Vec<DryFriction>,
@@ -202,6 +207,18 @@ impl Twin {
                     ),
                 ));
             }
+            for (key, unit, noise) in [
+                ("encoder_noise", "level_counts", p.encoder_noise),
+                ("current_noise", "level_a", p.current_noise),
+            ] {
+                let Some(noise) = noise else { continue };
+                noise
+                    .check_level()
+                    .map_err(|r| invalid(&format!("realism.{key}.{unit} ({})", j.name), r))?;
+                noise
+                    .check_cutoff(params.ts)
+                    .map_err(|r| invalid(&format!("realism.{key}.cutoff_hz"), r))?;
+            }
         }
         let mut world = PhysicsWorld::new();
         // Rapier's pipeline counters are on by default: per-stage timers and a scan of every
@@ -234,10 +251,23 @@ impl Twin {
                     .with_quantization(p.quantization, q)
             })
             .collect();
-        let actuators = params
-            .joints
-            .iter()
-            .map(|p| Actuator::new(p.motor, &params.actuator, params.ts))
+        // One stream per sensor per joint (see `noise`), none drawn without noise.
+        let source = |noise: Option<NoiseParams>, sensor, j| {
+            noise
+                .filter(|n| n.level > 0.0)
+                .map(|n| NoiseSource::new(n, params.noise_seed, sensor, j, params.ts))
+        };
+        let encoder_noise = (params.joints.iter().enumerate())
+            .map(|(j, p)| source(p.encoder_noise, Sensor::Encoder, j))
+            .collect();
+        let actuators = (params.joints.iter().enumerate())
+            .map(|(j, p)| {
+                let a = Actuator::new(p.motor, &params.actuator, params.ts);
+                match source(p.current_noise, Sensor::Current, j) {
+                    Some(n) => a.with_sensor_noise(n),
+                    None => a,
+                }
+            })
             .collect();
         let friction: Vec<DryFriction> = params
             .joints
@@ -256,6 +286,7 @@ impl Twin {
             arm,
             params,
             encoders,
+            encoder_noise,
             actuators,
             friction,
             stribeck,
@@ -453,7 +484,12 @@ impl Twin {
                 Some(f) => f.angle,
                 None => self.state.position[i],
             };
-            self.measured[i] = self.encoders[i].measure(self.state.rotor_position[i]);
+            // Noise moves the angle the encoder digitizes (its interpolation), in counts.
+            let angle = match &mut self.encoder_noise[i] {
+                Some(n) => self.state.rotor_position[i] + n.sample() * self.encoders[i].resolution,
+                None => self.state.rotor_position[i],
+            };
+            self.measured[i] = self.encoders[i].measure(angle);
         }
     }
 

@@ -9,6 +9,7 @@ use crate::twin::encoder::Quantization;
 use crate::twin::flex::FlexParams;
 use crate::twin::friction::DryFriction;
 use crate::twin::motor::Motor;
+use crate::twin::noise::NoiseParams;
 
 /// True parameters of one joint.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -32,6 +33,11 @@ pub struct TwinJointParams {
     pub quantization: Quantization,
     /// The gear's torsional stiffness and damping; `None`: a rigid gear.
     pub flex: Option<FlexParams>,
+    /// Noise of the encoder's reading, level in counts; `None`: a noiseless encoder.
+    pub encoder_noise: Option<NoiseParams>,
+    /// Noise of the drive's current sensor, level in amperes (the current loop regulates the
+    /// sensed current, so the motor's current carries its negative); `None`: a noiseless one.
+    pub current_noise: Option<NoiseParams>,
 }
 
 impl TwinJointParams {
@@ -65,6 +71,9 @@ pub struct TwinParams {
     pub actuator: ActuatorParams,
     /// Per joint, URDF order.
     pub joints: Vec<TwinJointParams>,
+    /// Seed of the sensors' noise streams (one stream per sensor per joint, see
+    /// [`crate::twin::noise`]).
+    pub noise_seed: u64,
 }
 
 /// The paper's sampling period (s).
@@ -91,8 +100,11 @@ impl TwinParams {
                     encoder_counts: j.motor.encoder_counts,
                     quantization: Quantization::Nearest,
                     flex: None,
+                    encoder_noise: None,
+                    current_noise: None,
                 })
                 .collect(),
+            noise_seed: 0,
         }
     }
 

@@ -550,3 +550,89 @@ fn the_handshake_accepts_ws_protocols_name_and_prefers_the_sdks() {
     }
     server.stop();
 }
+
+/// A user's controller that names signals (`ArmController::signals`), run in-process with the
+/// live view as a sink beside the recording: the live view advertises `/signals`
+/// (`patwin.ControllerSignals`), and a client that connects after the run gets its last
+/// message, the recording's to the byte, decoded with the names and units declared.
+#[test]
+fn a_user_controller_s_signals_are_served_live() {
+    use patwin::control::JointTick;
+    use patwin::record::SignalSpec;
+    use patwin::sim::{ArmController, ArmInput, Sim};
+
+    /// A spring to the command with gravity compensation; it records joint 1's error and the
+    /// tick.
+    struct Spring {
+        error: f64,
+        tick: f64,
+    }
+    impl ArmController for Spring {
+        fn step(&mut self, input: &ArmInput<'_>, currents: &mut [f64], _: &mut [JointTick]) {
+            let g = input.model.gravity_torques(input.theta);
+            for (j, i) in currents.iter_mut().enumerate() {
+                let d = &input.joints[j].nominal;
+                let c = &input.commands[j];
+                *i = (g[j] + 50.0 * (c.theta_p + c.theta_a - input.theta[j]))
+                    / (d.gear_ratio * d.ktn);
+            }
+            let c = &input.commands[0];
+            self.error = c.theta_p + c.theta_a - input.theta[0];
+            self.tick = input.tick as f64;
+        }
+        fn signals(&self) -> Vec<SignalSpec> {
+            vec![SignalSpec::new("e_1", "rad"), SignalSpec::new("tick", "-")]
+        }
+        fn write_signals(&self, values: &mut [f64]) {
+            values.copy_from_slice(&[self.error, self.tick]);
+        }
+    }
+
+    npm_ci();
+    let _turn = LIVE_RUN.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = common::temp_dir("live-signals");
+    let mcap = dir.join("signals.mcap");
+    let port = free_port();
+    let server =
+        patwin_cli::live::LiveServer::start("127.0.0.1", port, Default::default()).unwrap();
+    let (seconds, ts) = (0.2, 1e-4);
+    let live = server.sink(
+        &patwin_cli::live::LiveOptions {
+            pace: 0.0,
+            ..Default::default()
+        },
+        ts,
+        seconds,
+    );
+    let mut sim = Sim::from_file(&common::scenario_path("position"), Some(seconds))
+        .unwrap()
+        .with_controller(Spring {
+            error: 0.0,
+            tick: 0.0,
+        })
+        .with_sink(live)
+        .recording(&mcap);
+    sim.run();
+    let summary = sim.finish();
+    assert_eq!(summary.steps, 2000);
+
+    let recorded = last_messages(&mcap);
+    let (t, data) = &recorded["/signals"];
+    assert_eq!(*t, 200_000_000);
+    let out = dir.join("late.json");
+    let (ok, err) = run_client(port, 1.0, &out, &["--all".to_string()]);
+    server.stop();
+    assert!(ok, "{err}");
+    let doc: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let msgs = doc["received"]["/signals"]
+        .as_array()
+        .expect("a /signals topic");
+    assert_eq!(msgs.len(), 1);
+    assert_eq!(msgs[0]["t"].as_str().unwrap().parse::<u64>().unwrap(), *t);
+    assert!(unhex(msgs[0]["hex"].as_str().unwrap()) == *data);
+    let msg = &msgs[0]["msg"];
+    assert_eq!(msg["name"], serde_json::json!(["e_1", "tick"]));
+    assert_eq!(msg["unit"], serde_json::json!(["rad", "-"]));
+    // The last tick is tick 1999 (its sample at t = 0.1999 s, logged at 0.2 s).
+    assert_eq!(msg["value"][1].as_f64(), Some(1999.0));
+}

@@ -2,7 +2,7 @@
 //! with one line naming the file and the field or flag, on the real binary: an output that is
 //! a directory or cannot be written, a PASF period of more samples than a PASF may hold, a
 //! period that is not a whole number of samples (printed as given), a sweep file given to
-//! `check`, a sweep's `duration_s` that moves an event before the graded window, a
+//! `check`, a sweep's `shorten_s` that moves an event before the graded window, a
 //! `--duration` that cuts an event, and Ctrl-C without a recording.
 
 mod common;
@@ -113,7 +113,7 @@ fn check_recognises_a_sweep_file_and_warns_where_its_duration_moves_the_events()
     let dir = temp_dir("sweep-check");
     let mut doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&sweep).unwrap()).unwrap();
-    doc["duration_s"] = serde_json::json!(5.0);
+    doc["shorten_s"] = serde_json::json!(5.0);
     doc["scenario"] = serde_json::json!(scenario_path("tuned/pfav").display().to_string());
     let p = dir.join("short.json");
     std::fs::write(&p, doc.to_string()).unwrap();

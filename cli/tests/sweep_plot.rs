@@ -78,6 +78,7 @@ fn write_results(dir: &Path, axes: Vec<AxisSpec>, plot: Option<PlotSpec>, rows: 
         description: String::new(),
         scenario: "../scenarios/force.json".into(),
         set: Default::default(),
+        shorten_s: None,
         duration_s: None,
         axes: axes.clone(),
         seed: 0,

@@ -21,7 +21,7 @@ fn write_sweep(dir: &Path, extra_kf: Option<f64>) -> PathBuf {
     let doc = json!({
         "name": "short",
         "scenario": common::scenario_path("force").display().to_string(),
-        "duration_s": 1.0,
+        "shorten_s": 1.0,
         "set": {"control.pasf.period": 0.25, "operator": null, "events_s": []},
         "axes": [
             {"path": "control.gains.kf[0]", "values": kf},
@@ -190,7 +190,7 @@ fn a_diverging_or_invalid_case_does_not_stop_the_sweep() {
     let doc = json!({
         "name": "bad_cases",
         "scenario": common::scenario_path("tuned/pvaf").display().to_string(),
-        "duration_s": 1.0,
+        "shorten_s": 1.0,
         "set": {"events_s": []},
         // A negative nominal inertia is refused by the scenario; a DOB that believes joint 1
         // is 1280 times lighter than it is, at g = 3000 rad/s, runs away (as in

@@ -5,7 +5,7 @@
 //!
 //! `run --duration` only cuts a run short (its events stay where they are), so the runs here
 //! are copies shortened to 20 s with `Scenario::shift_events` (events at 36 s move to 16 s),
-//! written into a temporary directory; `verify --duration 20` shifts the events itself. The
+//! written into a temporary directory; `verify --shorten 20` shifts the events itself. The
 //! cases are those of tests/verdict_known_bad.rs, measured there.
 
 mod common;
@@ -168,7 +168,7 @@ fn verify(dir: &Path) -> (Option<i32>, String, String, Value) {
         "verify",
         "--scenarios",
         dir.to_str().unwrap(),
-        "--duration",
+        "--shorten",
         "20",
         "--jobs",
         "2",

@@ -18,7 +18,7 @@ fn verify_grades_what_it_finds_and_names_what_it_cannot_read() {
     let out = Command::new(env!("CARGO_BIN_EXE_patwin"))
         .args([
             "verify",
-            "--duration",
+            "--shorten",
             "20",
             "--jobs",
             "2",
@@ -71,13 +71,34 @@ fn verify_grades_what_it_finds_and_names_what_it_cannot_read() {
 }
 
 #[test]
-fn verify_rejects_a_bad_duration_before_running() {
+fn verify_rejects_a_bad_shortening_before_running() {
     let out = Command::new(env!("CARGO_BIN_EXE_patwin"))
-        .args(["verify", "--duration", "0"])
+        .args(["verify", "--shorten", "0"])
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("--duration"), "{stderr}");
+    assert!(
+        stderr.contains("--shorten: 0 s must be a positive number"),
+        "{stderr}"
+    );
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+}
+
+/// `--duration` means one thing, the run's length with its events where they are (`run`);
+/// verify's shortening, which moves the events, is `--shorten`, and `verify --duration` says
+/// so in one line instead of doing the other thing under the same name.
+#[test]
+fn verify_duration_points_at_shorten() {
+    let out = Command::new(env!("CARGO_BIN_EXE_patwin"))
+        .args(["verify", "--duration", "20"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("--duration: verify's is --shorten SECONDS"),
+        "{stderr}"
+    );
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
 }

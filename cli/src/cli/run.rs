@@ -304,14 +304,14 @@ pub fn run(args: RunArgs) -> anyhow::Result<i32> {
         for w in setup.scenario().warnings() {
             eprintln!("warning: {}: {w}", args.scenario.display());
         }
-        // `run --duration` cuts the run (`verify` and `sweep` move the events earlier
+        // `run --duration` cuts the run (`verify --shorten` and `shorten_s` move the events earlier
         // instead): say which of the scenario's events the cut leaves out.
         let end = setup.duration_s();
         for (k, e) in setup.scenario().events_s.iter().enumerate() {
             if e[0] >= end {
                 eprintln!(
                     "warning: --duration {end} s ends before events_s[{k}] ({}-{} s): the run \
-                     does not reach it (verify --duration and sweep duration_s move events \
+                     does not reach it (verify --shorten and a sweep's shorten_s move events \
                      earlier; run cuts)",
                     e[0], e[1]
                 );

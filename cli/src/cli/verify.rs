@@ -16,9 +16,14 @@ pub struct VerifyArgs {
     /// Runs at once (default: one per core).
     #[arg(long, default_value_t = 0)]
     pub jobs: usize,
-    /// Shorten every run to this many seconds, moving its aperiodic events earlier (at least
-    /// the start-up, two periods and an event: 20 s for the bundled experiments).
-    #[arg(long, allow_negative_numbers = true)]
+    /// Shorten every run to this many seconds, moving its aperiodic events earlier with the
+    /// end (at least the start-up, two periods and an event: 20 s for the bundled
+    /// experiments). Not `--duration`: `run --duration` cuts a run and leaves its events where
+    /// they are.
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
+    pub shorten: Option<f64>,
+    /// Refused with a pointer to `--shorten` (verify's old name for it).
+    #[arg(long, hide = true, allow_negative_numbers = true)]
     pub duration: Option<f64>,
     /// Write the report as JSON to this file.
     #[arg(long, default_value = "runs/verify.json")]
@@ -47,10 +52,16 @@ pub enum RealismChoice {
 /// does not load or build, a recording that failed) or on a bad flag, 130 on Ctrl-C (the
 /// report holds what ran).
 pub fn run(args: VerifyArgs) -> anyhow::Result<i32> {
-    if let Some(d) = args.duration
+    if args.duration.is_some() {
+        anyhow::bail!(
+            "--duration: verify's is --shorten SECONDS (it moves the events earlier with the end; \
+             run --duration cuts a run and leaves its events where they are)"
+        );
+    }
+    if let Some(d) = args.shorten
         && !(d > 0.0 && d.is_finite())
     {
-        anyhow::bail!("--duration: {d} s must be a positive number");
+        anyhow::bail!("--shorten: {d} s must be a positive number");
     }
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| {
@@ -61,7 +72,7 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<i32> {
     super::run::check_output_file("--out", &args.out)?;
     let mut opts = VerifyOptions::experiments(&args.scenarios);
     opts.jobs = args.jobs;
-    opts.duration_s = args.duration;
+    opts.duration_s = args.shorten;
     opts.record_dir = args.record.clone();
     opts.interrupt = Some(super::run::interrupt_flag());
     let (json, passed, errors) = match args.realism {

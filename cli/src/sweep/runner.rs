@@ -349,7 +349,7 @@ pub fn run_case(
 }
 
 impl Sweep {
-    /// The base scenario (with `set` and `duration_s`, no axis) must build: a problem common
+    /// The base scenario (with `set` and `shorten_s`, no axis) must build: a problem common
     /// to every case is the sweep file's, reported before anything runs.
     pub fn check_base(&self) -> Result<(), super::SweepError> {
         build_scenario(self, self.base.clone())
@@ -358,7 +358,7 @@ impl Sweep {
                 super::SweepError::new(
                     &self.file,
                     "set",
-                    format!("the base scenario with set and duration_s does not build: {r}"),
+                    format!("the base scenario with set and shorten_s does not build: {r}"),
                 )
             })
     }
@@ -375,7 +375,7 @@ fn build_scenario(sweep: &Sweep, json: Value) -> Result<Setup, patwin::field::Fi
         |e: patwin::scenario::ScenarioError| patwin::field::FieldError::new(e.field, e.reason);
     let mut scenario =
         patwin::scenario::parse(&sweep.scenario_path, &json.to_string()).map_err(named)?;
-    if let Some(d) = sweep.spec.duration_s {
+    if let Some(d) = sweep.spec.shorten_s {
         scenario.shift_events(scenario.duration_s - d);
         scenario.duration_s = d;
     }

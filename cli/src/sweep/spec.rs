@@ -61,9 +61,13 @@ pub struct SweepSpec {
     /// Fields set in every case (field path -> JSON value), before the axes.
     #[serde(default)]
     pub set: BTreeMap<String, Value>,
-    /// Shortens every case to this many seconds as `patwin verify --duration` does: the
-    /// aperiodic events move earlier with the end (s).
+    /// Shortens every case to this many seconds as `patwin verify --shorten` does: the
+    /// aperiodic events move earlier with the end (s). (`set: {"duration_s": ...}` instead
+    /// cuts every case and leaves the events where they are.)
     #[serde(default)]
+    pub shorten_s: Option<f64>,
+    /// The old name of `shorten_s`, refused with a pointer to it.
+    #[serde(default, skip_serializing)]
     pub duration_s: Option<f64>,
     pub axes: Vec<AxisSpec>,
     /// Seed of the random axes.
@@ -263,13 +267,18 @@ impl Sweep {
         })?;
         let mut base: Value = serde_json::from_str(&text)
             .map_err(|e| err("scenario", format!("{}: {e}", scenario_path.display())))?;
-        if let Some(d) = spec.duration_s
-            && !(d > 0.0 && d.is_finite())
-        {
+        if spec.duration_s.is_some() {
             return Err(err(
                 "duration_s",
-                format!("{d} s must be a positive number"),
+                "a sweep's shortening is `shorten_s` (it moves the base scenario's events \
+                 earlier with the end; `set: {\"duration_s\": ...}` cuts every case instead)"
+                    .into(),
             ));
+        }
+        if let Some(d) = spec.shorten_s
+            && !(d > 0.0 && d.is_finite())
+        {
+            return Err(err("shorten_s", format!("{d} s must be a positive number")));
         }
         for (path, value) in &spec.set {
             let field = format!("set.{path}");
@@ -426,11 +435,11 @@ impl Sweep {
         self.axes.iter().find(|a| a.path.to_string() == path)
     }
 
-    /// What a user must know before the sweep runs: where `duration_s` moves the base
-    /// scenario's aperiodic events (as `verify --duration` does), when that puts one before the
+    /// What a user must know before the sweep runs: where `shorten_s` moves the base
+    /// scenario's aperiodic events (as `verify --shorten` does), when that puts one before the
     /// graded steady window (inside the start-up or its two settling periods) or before the run.
     pub fn warnings(&self) -> Vec<String> {
-        let Some(d) = self.spec.duration_s else {
+        let Some(d) = self.spec.shorten_s else {
             return Vec::new();
         };
         let Ok(s) = patwin::scenario::parse(&self.scenario_path, &self.base.to_string()) else {
@@ -444,7 +453,7 @@ impl Sweep {
             .filter_map(|(k, e)| {
                 let (a, b) = (e[0] - shift, e[1] - shift);
                 let moved = format!(
-                    "duration_s {d} s moves the scenario's events_s[{k}] from {}-{} s to {a}-{b} s",
+                    "shorten_s {d} s moves the scenario's events_s[{k}] from {}-{} s to {a}-{b} s",
                     e[0], e[1]
                 );
                 if a < 0.0 {
@@ -516,7 +525,7 @@ impl Sweep {
     pub fn fingerprint(&self) -> String {
         let s = &self.spec;
         let doc = serde_json::json!({
-            "axes": s.axes, "seed": s.seed, "duration_s": s.duration_s, "scenario": self.base,
+            "axes": s.axes, "seed": s.seed, "duration_s": s.shorten_s, "scenario": self.base,
         });
         format!("{:016x}", fnv1a(doc.to_string().as_bytes()))
     }

@@ -26,8 +26,9 @@ use stages::Stages;
 pub use crate::record::RunInfo;
 pub use controller::{ArmController, ArmInput, JointLaws};
 pub use objectives::{
-    BlindSpot, Evaluator, EvaluatorSpec, Grade, Kind, Objective, Part, Signals, ThresholdOverride,
-    Verdict,
+    BlindSpot, Evaluator, EvaluatorSpec, Grade, GradedWindow, Kind, Objective, Part,
+    PrescribedMotion, Signals, ThresholdOverride, Verdict, graded_windows, prescribed_angle,
+    settling,
 };
 pub use session::{Sensed, Sim, WrongCurrents};
 pub use sink::{FileSink, ObserverSink, SinkError, SinkExtra, SinkReport, TickSink};

@@ -340,6 +340,98 @@ impl Acc {
     }
 }
 
+/// A window the objectives are graded over, as the scenario plans it (s; a protective stop
+/// can end the grading earlier).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GradedWindow {
+    /// "steady" or "event".
+    pub name: &'static str,
+    /// Start (s).
+    pub from_s: f64,
+    /// End (s).
+    pub until_s: f64,
+}
+
+/// The windows every objective is graded over: the steady window from `steady_from` to `end`
+/// (s), and each aperiodic event `[start, end]` without its first [`SETTLE_S`], cut at `end`
+/// (an event that leaves less than that before the end has none). The steady window leaves
+/// out the ticks where [`settling`] holds.
+pub fn graded_windows(steady_from: f64, end: f64, events: &[[f64; 2]]) -> Vec<GradedWindow> {
+    let mut windows = vec![GradedWindow {
+        name: "steady",
+        from_s: steady_from,
+        until_s: end,
+    }];
+    for e in events {
+        let from = e[0] + SETTLE_S;
+        if from < e[1].min(end) {
+            windows.push(GradedWindow {
+                name: "event",
+                from_s: from,
+                until_s: e[1].min(end),
+            });
+        }
+    }
+    windows
+}
+
+/// True at `t` (s) within [`SETTLE_S`] after either edge of an aperiodic event: the steady
+/// window leaves these ticks out.
+pub fn settling(t: f64, events: &[[f64; 2]]) -> bool {
+    events
+        .iter()
+        .any(|ev| (t >= ev[0] && t < ev[0] + SETTLE_S) || (t >= ev[1] && t < ev[1] + SETTLE_S))
+}
+
+/// The angle a virtual impedance prescribes, as the impedance objectives grade it:
+/// `θ^cmd − Hv⁻¹ f` (rad) from the command `theta_cmd` (rad) and the motion `yielded` =
+/// [`PrescribedMotion::yielded`] (rad) the force makes the impedance yield by.
+#[inline]
+pub fn prescribed_angle(theta_cmd: f64, yielded: f64) -> f64 {
+    theta_cmd - yielded
+}
+
+/// The motion `Hv⁻¹ f = f/(Jv s² + Dv s + Kv)` (rad, position form) a reaction torque f
+/// (N m) makes a joint's virtual impedance yield by, tick by tick: the impedance objectives'
+/// filter (one per graded source, from rest at the run's first tick).
+#[derive(Debug, Clone)]
+pub struct PrescribedMotion {
+    filter: ImpedanceFilter,
+}
+
+impl PrescribedMotion {
+    /// For the impedance `(Jv, Dv, Kv)` (kg m², N m s/rad, N m/rad) at the sampling time
+    /// `ts` (s).
+    pub fn new((jv, dv, kv): ImpedanceGains, ts: f64) -> Result<Self, ControlError> {
+        Ok(Self {
+            filter: ImpedanceFilter::new(jv, dv, kv, ts)?,
+        })
+    }
+
+    /// One tick: the reaction torque `f` (N m) in, `Hv⁻¹ f` (rad) out.
+    #[inline]
+    pub fn yielded(&mut self, f: f64) -> f64 {
+        self.filter.step(f).position
+    }
+
+    /// The prescribed angle [`prescribed_angle`] (rad) of every tick of a run, from its
+    /// commands `theta_cmd` (rad) and reaction torques `f` (N m) from the first tick on (the
+    /// pairs as [`Evaluator::push`] takes them): exactly what the objectives grade against.
+    pub fn prescribed_angles(
+        gains: ImpedanceGains,
+        ts: f64,
+        theta_cmd: &[f64],
+        f: &[f64],
+    ) -> Result<Vec<f64>, ControlError> {
+        let mut h = Self::new(gains, ts)?;
+        Ok(theta_cmd
+            .iter()
+            .zip(f)
+            .map(|(&c, &f)| prescribed_angle(c, h.yielded(f)))
+            .collect())
+    }
+}
+
 /// How a tracker's reference is formed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Reference {
@@ -377,7 +469,7 @@ impl Reference {
 /// One source's state of a tracker: its impedance filter, previous velocity, windows.
 #[derive(Debug, Clone)]
 struct Source {
-    imp: Option<ImpedanceFilter>,
+    imp: Option<PrescribedMotion>,
     v_prev: Option<f64>,
     windows: Vec<Acc>,
 }
@@ -479,13 +571,11 @@ impl Evaluator {
         } else {
             vec![(Part::Whole, kp)]
         };
-        let mut windows = vec![("steady", spec.steady_from, spec.end)];
-        for e in spec.events {
-            let from = e[0] + SETTLE_S;
-            if from < e[1].min(spec.end) {
-                windows.push(("event", from, e[1].min(spec.end)));
-            }
-        }
+        let windows: Vec<(&'static str, f64, f64)> =
+            graded_windows(spec.steady_from, spec.end, spec.events)
+                .into_iter()
+                .map(|w| (w.name, w.from_s, w.until_s))
+                .collect();
         let mut trackers = Vec::new();
         for k in 0..spec.joints.len() {
             let gains = spec.impedance.get(k).copied().unwrap_or((0.0, 0.0, 0.0));
@@ -500,7 +590,7 @@ impl Evaluator {
                 let source = || -> Result<Source, ControlError> {
                     Ok(Source {
                         imp: if has_imp {
-                            Some(ImpedanceFilter::new(gains.0, gains.1, gains.2, spec.ts)?)
+                            Some(PrescribedMotion::new(gains, spec.ts)?)
                         } else {
                             None
                         },
@@ -553,10 +643,7 @@ impl Evaluator {
         running: bool,
     ) {
         // The steady window skips the first SETTLE_S after each edge of an event.
-        let settling = self
-            .events
-            .iter()
-            .any(|ev| (t >= ev[0] && t < ev[0] + SETTLE_S) || (t >= ev[1] && t < ev[1] + SETTLE_S));
+        let settling = settling(t, &self.events);
         for (a, (name, from, until)) in self.active.iter_mut().zip(&self.windows) {
             *a = running && t >= *from && t <= *until && !(settling && *name == "steady");
         }
@@ -578,14 +665,14 @@ impl Evaluator {
                 .zip([&truth[tr.joint], &estimate[tr.joint]])
             {
                 let (theta, v, f) = sig.part(tr.part);
-                let y = src.imp.as_mut().map(|h| h.step(f).position).unwrap_or(0.0);
+                let y = src.imp.as_mut().map(|h| h.yielded(f)).unwrap_or(0.0);
                 let a = src.v_prev.map(|vp| (v - vp) / ts).unwrap_or(0.0);
                 src.v_prev = Some(v);
                 let (e, r) = match tr.kind {
                     Kind::Velocity => (theta_cmd - theta, theta_cmd - tr.offset),
                     Kind::Force => (f_cmd - f, f_cmd - tr.offset),
                     Kind::Impedance => {
-                        let target = theta_cmd - y;
+                        let target = prescribed_angle(theta_cmd, y);
                         (target - theta, target - tr.offset)
                     }
                 };

@@ -24,7 +24,9 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use crate::plot::render::{Figure, HLine, Line, Mark, Panel, RenderError, Span, colors, render};
+use crate::plot::render::{
+    Band, Figure, HLine, Line, Mark, Panel, RenderError, Span, colors, render,
+};
 use patwin::analysis::bode::{Bode, log_grid, sort_dedup};
 use patwin::analysis::interference::interference_at;
 use patwin::analysis::pasf_response::{measure_lifted, pasf_analytic};
@@ -386,6 +388,7 @@ pub fn fig4() -> Result<Generated, FiguresError> {
         x0: 0.0,
         x1: FIG4_SWITCH,
         color: colors::STARTUP,
+        band: Band::Full,
     };
     let panel = |title: &str, y: &str, lines: Vec<Line>| Panel {
         title: title.into(),

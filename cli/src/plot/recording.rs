@@ -2,10 +2,16 @@
 //!
 //! Files written to the output directory, `<stem>` being the recording's file name without
 //! `.mcap`:
-//! - `<stem>_<joint>.png` ([`JOINT_SIZE`]) per controlled joint: position (`/pa` `position`) and
-//!   force (RTOB estimate `/pa` `force`) with their commands (`/command` periodic + aperiodic),
-//!   and below them the periodic and aperiodic parts, estimated and commanded. Panels of the
-//!   objectives the control type controls (Table II) say so in their title.
+//! - `<stem>_<joint>.png` ([`JOINT_SIZE`]) per controlled joint: position and force with their
+//!   commands (`/command` periodic + aperiodic), and below them the periodic and aperiodic
+//!   parts. Each panel draws the twin's truth (`/truth`: true angle, true external torque and
+//!   their PASF parts, what the verdict grades) over the controller's estimate (`/pa`: encoder,
+//!   RTOB). Panels of the objectives the control type grades (Table I) say so in their title;
+//!   an impedance objective's position panel draws, instead of the equilibrium command, the
+//!   angle the impedance prescribes from the true force, `θ^cmd − f/(Jv s² + Dv s + Kv)`,
+//!   computed by the verdict's own [`PrescribedMotion`]. The aperiodic panels fit their y-axis
+//!   to the graded windows (from the end of start-up plus two periods on) and clip the
+//!   start-up's transient, saying so in their caption.
 //! - `<stem>_contact.png` ([`CONTACT_SIZE`]): the ground-truth contact forces of the wall and the
 //!   operator (`/contact`) with the safety limits of the scenario's `safety` object (the
 //!   operator's defaults to ISO/TS 15066 hand, 140 N quasi-static and 280 N transient) and the
@@ -13,8 +19,13 @@
 //! - `<stem>_task.png` ([`TASK_SIZE`]), when the scenario states its commands in task units:
 //!   the tool's displacement from its initial position (`/task`), true and commanded, in mm.
 //!
-//! The start-up mode (`/command` `mode` differing from the scenario's control type, e.g.
-//! "position" before a PVAF run switches) is shaded grey in every time plot.
+//! Every time plot shades the start-up mode grey (`/command` `mode` differing from the
+//! scenario's control type, e.g. "position" before a PVAF run switches) and the scenario's
+//! aperiodic events (`events_s`) light yellow, and marks the windows the verdict grades with
+//! strips along its bottom: green the steady window (without the settling after each event
+//! edge), purple each event's window; both as the verdict computes them
+//! ([`graded_windows`], [`settling`]) and only while the arm ran (up to a protective stop).
+//! The legend of each figure's first panel names them.
 //!
 //! Units: joint space (rad, N m); but when the scenario commands one joint along the tool's arc
 //! (`/pa` `task_axis` = `["arc"]`), positions are shown in mm of arc length from the initial
@@ -31,8 +42,12 @@ use std::time::Instant;
 
 use serde_json::Value;
 
-use super::render::{Figure, HLine, Line, Panel, RenderError, Span, colors, render};
+use super::render::{Band, Figure, HLine, Line, Panel, RenderError, Span, YFit, colors, render};
+use patwin::control::ControlType;
 use patwin::record::{Column, RecordError, Recording, Table, read_recording, topics};
+use patwin::scenario::Scenario;
+use patwin::sim::objectives::{Kind, kinds};
+use patwin::sim::{PrescribedMotion, graded_windows, settling};
 
 /// Size (px) of a joint figure.
 pub const JOINT_SIZE: (u32, u32) = (1600, 1200);
@@ -84,13 +99,30 @@ pub fn default_out_dir(recording: &Path) -> PathBuf {
     recording.with_file_name(name)
 }
 
+fn read(path: &Path) -> Result<Recording, PlotError> {
+    Ok(read_recording(
+        path,
+        &[
+            topics::PA,
+            topics::TRUTH,
+            topics::COMMAND,
+            topics::CONTACT,
+            topics::TASK,
+        ],
+    )?)
+}
+
+/// The figures of the recording `path`, each with its file name, as [`plot_recording`] draws
+/// them (see [`super::render::layout`] for where each panel lands).
+pub fn figures(path: &Path) -> Result<Vec<(String, Figure)>, PlotError> {
+    let rec = read(path)?;
+    Ok(Run::new(path, &rec)?.figures())
+}
+
 /// Reads the recording `path` and writes its figures into `out_dir` (created if needed).
 pub fn plot_recording(path: &Path, out_dir: &Path) -> Result<PlotReport, PlotError> {
     let started = Instant::now();
-    let rec = read_recording(
-        path,
-        &[topics::PA, topics::COMMAND, topics::CONTACT, topics::TASK],
-    )?;
+    let rec = read(path)?;
     let read_seconds = started.elapsed().as_secs_f64();
     let drawing = Instant::now();
     let run = Run::new(path, &rec)?;
@@ -98,21 +130,7 @@ pub fn plot_recording(path: &Path, out_dir: &Path) -> Result<PlotReport, PlotErr
         path: out_dir.to_path_buf(),
         reason: e.to_string(),
     })?;
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "run".into());
-    let mut figures: Vec<(String, Figure)> = Vec::new();
-    for j in 0..run.joints.len() {
-        figures.push((
-            format!("{stem}_{}.png", file_safe(&run.joints[j])),
-            run.joint_figure(j),
-        ));
-    }
-    figures.push((format!("{stem}_contact.png"), run.contact_figure()));
-    if run.task_units {
-        figures.push((format!("{stem}_task.png"), run.task_figure()));
-    }
+    let figures = run.figures();
     // Render in parallel on the available cores (each figure is independent).
     let jobs: Vec<(PathBuf, Figure)> = figures
         .into_iter()
@@ -175,22 +193,25 @@ fn file_safe(name: &str) -> String {
         .collect()
 }
 
-/// Which objectives a control type controls (Table II): (position P, position A, force P,
-/// force A) as "controlled", "impedance" or "".
-fn objectives(control: &str) -> [&'static str; 4] {
-    const C: &str = "controlled";
-    const I: &str = "impedance";
-    match control {
-        "position" => [C, C, "", ""],
-        "force" => ["", "", C, C],
-        "impedance" => [I, I, I, I],
-        "pvaf" => [C, "", "", C],
-        "pfav" => ["", C, C, ""],
-        "pvai" => [C, I, "", I],
-        "piav" => [I, C, I, ""],
-        "pfai" => ["", I, C, I],
-        "piaf" => [I, "", I, C],
-        _ => [""; 4],
+/// Which signal an objective of the control type is about (Table I), per panel row of a joint
+/// figure: the whole signal (a conventional control's one objective), the periodic part, the
+/// aperiodic part (a P/A control's two); `None` where nothing is graded.
+fn graded_kinds(control: ControlType) -> [Option<Kind>; 3] {
+    let (kp, ka) = kinds(control);
+    if control.is_pa() {
+        [None, Some(kp), Some(ka)]
+    } else {
+        [Some(kp), None, None]
+    }
+}
+
+/// A panel's title tag for an objective of `kind` on its position (`force` false) or force
+/// panel: "controlled" for a velocity (position) or force objective, "impedance" on both.
+fn tag(kind: Option<Kind>, force: bool) -> &'static str {
+    match (kind, force) {
+        (Some(Kind::Impedance), _) => " (impedance)",
+        (Some(Kind::Velocity), false) | (Some(Kind::Force), true) => " (controlled)",
+        _ => "",
     }
 }
 
@@ -202,9 +223,14 @@ struct Run<'a> {
     path: &'a Path,
     name: String,
     control: String,
+    /// The resolved scenario as recorded (`None`: its metadata does not parse as one, e.g. a
+    /// recording of another patwin version: no graded windows or prescribed motion then).
+    scenario: Option<Scenario>,
     joints: Vec<String>,
     time: Arc<Vec<f64>>,
     pa: &'a Table,
+    /// `/truth` (`None` in recordings without it).
+    truth: Option<&'a Table>,
     command: &'a Table,
     contact: &'a Table,
     task: &'a Table,
@@ -214,6 +240,10 @@ struct Run<'a> {
     stops: Vec<(f64, f64)>,
     /// The scenario's aperiodic events `events_s` (s), kept clear of legends.
     events: Vec<(f64, f64)>,
+    /// The spans the verdict graded (s): (from, until, "steady" or "event").
+    graded: Vec<(f64, f64, &'static str)>,
+    /// The x interval the aperiodic panels fit their y-axis to (s).
+    fit: Option<(f64, f64)>,
     wall_limit: Limit,
     operator_limit: Limit,
     task_units: bool,
@@ -254,6 +284,48 @@ fn spans(time: &[f64], mut pred: impl FnMut(usize) -> bool) -> Vec<(f64, f64)> {
         out.push((time[s], last));
     }
     out
+}
+
+/// The spans of the recorded ticks (times `time`, s) that the verdict graded, and the interval
+/// the aperiodic panels fit their y-axis to. A recorded tick's time is the end of its step, one
+/// `ts` after the instant its truth was sensed and graded; the windows ([`graded_windows`],
+/// [`settling`]) are tested at that instant, and a tick is graded only while the arm runs (its
+/// tick before tripped no protective stop), as in the verdict.
+fn graded_spans(
+    sc: &Scenario,
+    time: &[f64],
+    contact: &Table,
+) -> (Vec<(f64, f64, &'static str)>, Option<(f64, f64)>) {
+    let ts = sc.ts_s;
+    let Some(&last) = time.last() else {
+        return (Vec::new(), None);
+    };
+    let end = sc.duration_s.min(last);
+    let steady_from = sc.steady_from();
+    let stop = contact.column("protective_stop").filter(|c| c.width == 1);
+    let running = |i: usize| i == 0 || stop.is_none_or(|c| c.values[i - 1] <= 0.5);
+    let mut out = Vec::new();
+    for w in graded_windows(steady_from, end, &sc.events_s) {
+        let steady = w.name == "steady";
+        for (a, b) in spans(time, |i| {
+            let t = time[i] - ts;
+            running(i)
+                && t >= w.from_s
+                && t <= w.until_s
+                && !(steady && settling(t, &sc.events_s))
+        }) {
+            out.push((a, b, w.name));
+        }
+    }
+    let pasf = &sc.control.pasf;
+    let fit = if end > steady_from {
+        Some((steady_from, end))
+    } else if sc.control.control_type.is_pa() && end > pasf.t_switch {
+        Some((pasf.t_switch, end))
+    } else {
+        None
+    };
+    (out, fit)
 }
 
 impl<'a> Run<'a> {
@@ -303,6 +375,10 @@ impl<'a> Run<'a> {
             .unwrap_or("")
             .to_string();
         let time = Arc::new(pa.times_s());
+        let truth = rec.table(topics::TRUTH).filter(|t| t.len() == pa.len());
+        let typed: Option<Scenario> = rec
+            .scenario_json()
+            .and_then(|text| serde_json::from_str(text).ok());
 
         let startup = match command.text.get("mode") {
             Some(mode) if !control.is_empty() => {
@@ -344,13 +420,19 @@ impl<'a> Run<'a> {
             .get("task_space")
             .and_then(|m| m.get("arc_radius_m"))
             .and_then(|r| r.parse::<f64>().ok());
+        let (graded, fit) = match &typed {
+            Some(sc) => graded_spans(sc, &time, contact),
+            None => (Vec::new(), None),
+        };
         Ok(Run {
             path,
             name,
             control,
+            scenario: typed,
             joints,
             time,
             pa,
+            truth,
             command,
             contact,
             task,
@@ -365,11 +447,43 @@ impl<'a> Run<'a> {
                         .collect()
                 })
                 .unwrap_or_default(),
+            graded,
+            fit,
             wall_limit,
             operator_limit,
             task_units,
             arc: along_arc.then_some(radius),
         })
+    }
+
+    /// Every figure with its file name: one per controlled joint, the contact forces, and the
+    /// tool path when the scenario commands in task units. Only the first panel of each
+    /// figure names the shaded spans in its legend.
+    fn figures(&self) -> Vec<(String, Figure)> {
+        let stem = self
+            .path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "run".into());
+        let mut figures: Vec<(String, Figure)> = Vec::new();
+        for j in 0..self.joints.len() {
+            figures.push((
+                format!("{stem}_{}.png", file_safe(&self.joints[j])),
+                self.joint_figure(j),
+            ));
+        }
+        figures.push((format!("{stem}_contact.png"), self.contact_figure()));
+        if self.task_units {
+            figures.push((format!("{stem}_task.png"), self.task_figure()));
+        }
+        for (_, fig) in &mut figures {
+            for p in fig.panels.iter_mut().skip(1) {
+                for s in &mut p.spans {
+                    s.label = None;
+                }
+            }
+        }
+        figures
     }
 
     fn series(&self, t: &Table, field: &str, j: usize) -> Vec<f64> {
@@ -380,7 +494,8 @@ impl<'a> Run<'a> {
     }
 
     fn shading(&self) -> Vec<Span> {
-        self.startup
+        let mut out: Vec<Span> = self
+            .startup
             .iter()
             .enumerate()
             .map(|(k, (a, b, mode))| Span {
@@ -388,8 +503,37 @@ impl<'a> Run<'a> {
                 x0: *a,
                 x1: *b,
                 color: colors::STARTUP,
+                band: Band::Full,
             })
-            .collect()
+            .collect();
+        out.extend(self.events.iter().enumerate().map(|(k, &(a, b))| Span {
+            label: (k == 0).then(|| "aperiodic event (events_s)".to_string()),
+            x0: a,
+            x1: b,
+            color: colors::EVENT,
+            band: Band::Full,
+        }));
+        for (name, color, row, label) in [
+            (
+                "steady",
+                colors::GRADED_STEADY,
+                0,
+                "graded: steady window",
+            ),
+            ("event", colors::GRADED_EVENT, 1, "graded: event window"),
+        ] {
+            let mut first = true;
+            for &(a, b, _) in self.graded.iter().filter(|g| g.2 == name) {
+                out.push(Span {
+                    label: std::mem::take(&mut first).then(|| label.to_string()),
+                    x0: a,
+                    x1: b,
+                    color,
+                    band: Band::Strip(row),
+                });
+            }
+        }
+        out
     }
 
     fn panel(&self, title: String, y_label: &str, lines: Vec<Line>) -> Panel {
@@ -417,82 +561,73 @@ impl<'a> Run<'a> {
             None => ("", "angle (rad)", "torque (N m)"),
         };
         let field = |f: &str| format!("{prefix}{f}");
-        let cp = self.series(cmd, &field("position_periodic"), j);
-        let ca = self.series(cmd, &field("position_aperiodic"), j);
-        let ct: Vec<f64> = cp.iter().zip(&ca).map(|(a, b)| a + b).collect();
-        let fp = self.series(cmd, &field("force_periodic"), j);
-        let fa = self.series(cmd, &field("force_aperiodic"), j);
-        let ft: Vec<f64> = fp.iter().zip(&fa).map(|(a, b)| a + b).collect();
+        let sum = |a: &[f64], b: &[f64]| -> Vec<f64> { a.iter().zip(b).map(|(x, y)| x + y).collect() };
         let t = &self.time;
-        let resp = |name: &str, v: Vec<f64>| Line::new(name, colors::BLUE, t.clone(), v);
-        let comm = |name: &str, v: Vec<f64>| Line::new(name, colors::VERMILION, t.clone(), v);
-        let obj = objectives(&self.control);
-        let tag = |k: usize| match obj[k] {
-            "" => String::new(),
-            s => format!(" ({s})"),
-        };
-        let panels = vec![
-            self.panel(
-                "position: response and command".into(),
-                p_unit,
-                vec![
-                    resp("response", self.series(pa, &field("position"), j)),
-                    comm("command (P + A)", ct),
-                ],
-            ),
-            self.panel(
-                "force: RTOB estimate and command".into(),
-                f_unit,
-                vec![
-                    resp("estimate", self.series(pa, &field("force"), j)),
-                    comm("command (P + A)", ft),
-                ],
-            ),
-            self.panel(
-                format!("periodic position{}", tag(0)),
-                p_unit,
-                vec![
-                    resp(
-                        "periodic part (PASF)",
-                        self.series(pa, &field("position_periodic"), j),
-                    ),
-                    comm("periodic command", cp),
-                ],
-            ),
-            self.panel(
-                format!("periodic force{}", tag(2)),
-                f_unit,
-                vec![
-                    resp(
-                        "periodic part (PASF)",
-                        self.series(pa, &field("force_periodic"), j),
-                    ),
-                    comm("periodic command", fp),
-                ],
-            ),
-            self.panel(
-                format!("aperiodic position{}", tag(1)),
-                p_unit,
-                vec![
-                    resp(
-                        "aperiodic part (PASF)",
-                        self.series(pa, &field("position_aperiodic"), j),
-                    ),
-                    comm("aperiodic command", ca),
-                ],
-            ),
-            self.panel(
-                format!("aperiodic force{}", tag(3)),
-                f_unit,
-                vec![
-                    resp(
-                        "aperiodic part (PASF)",
-                        self.series(pa, &field("force_aperiodic"), j),
-                    ),
-                    comm("aperiodic command", fa),
-                ],
-            ),
-        ];
+        let kinds = self
+            .scenario
+            .as_ref()
+            .map_or([None; 3], |sc| graded_kinds(sc.control.control_type));
+        let mut panels = Vec::new();
+        for (row, (part, what)) in [("", ""), ("_periodic", "periodic "), ("_aperiodic", "aperiodic ")]
+            .into_iter()
+            .enumerate()
+        {
+            for force in [false, true] {
+                let q = if force { "force" } else { "position" };
+                // The command of this part, as recorded and in joint units.
+                let command = |prefix: &str| -> Vec<f64> {
+                    let f = |p: &str| self.series(cmd, &format!("{prefix}{q}{p}"), j);
+                    match part {
+                        "" => sum(&f("_periodic"), &f("_aperiodic")),
+                        p => f(p),
+                    }
+                };
+                let truth = self.truth.map(|tr| self.series(tr, &field(&format!("{q}{part}")), j));
+                let mut lines = vec![
+                    Line::new(
+                        if force { "estimate (RTOB, /pa)" } else { "estimate (encoder, /pa)" },
+                        colors::SKY,
+                        t.clone(),
+                        self.series(pa, &field(&format!("{q}{part}")), j),
+                    )
+                    .width(1),
+                ];
+                if let Some(v) = truth {
+                    lines.push(Line::new("truth (/truth)", colors::BLUE, t.clone(), v));
+                }
+                let kind = kinds[row];
+                let prescribed = (kind == Some(Kind::Impedance) && !force)
+                    .then(|| self.prescribed(j, part, &command("")))
+                    .flatten();
+                let label = match part {
+                    "" => "command (P + A)".to_string(),
+                    _ => format!("{what}command"),
+                };
+                match prescribed {
+                    Some(v) => lines.push(Line::new(
+                        "prescribed: command - f/Hv (true f)",
+                        colors::VERMILION,
+                        t.clone(),
+                        v,
+                    )),
+                    None => lines.push(Line::new(label, colors::VERMILION, t.clone(), command(prefix))),
+                }
+                let title = match part {
+                    "" if force => format!("force: truth, RTOB estimate and command{}", tag(kind, force)),
+                    "" => format!("position: truth, estimate and command{}", tag(kind, force)),
+                    _ => format!("{what}{q}{}", tag(kind, force)),
+                };
+                let mut p = self.panel(title, if force { f_unit } else { p_unit }, lines);
+                if row == 2 {
+                    p.y_fit = self.fit.map(|(a, b)| YFit {
+                        x0: a,
+                        x1: b,
+                        clipped: format!("t < {} s", super::axis::compact(a, 3)),
+                    });
+                }
+                panels.push(p);
+            }
+        }
         let units = match self.arc {
             Some(Some(r)) => format!("task units along the tool's arc, r = {:.1} mm", r * 1e3),
             Some(None) => "task units along the tool's arc".into(),
@@ -511,6 +646,43 @@ impl<'a> Run<'a> {
             height: JOINT_SIZE.1,
             cols: 2,
             panels,
+        }
+    }
+
+    /// The angle the impedance of controlled joint `j` prescribes for the part `part` ("",
+    /// "_periodic", "_aperiodic") from its command `theta_cmd` (rad) and the true reaction
+    /// torque, by the verdict's own filter ([`PrescribedMotion`]), in the panel's units (mm
+    /// along the arc: the recorded task command moved by the same angle). `None` without
+    /// `/truth`, impedance gains or (along the arc) the arc's radius.
+    fn prescribed(&self, j: usize, part: &str, theta_cmd: &[f64]) -> Option<Vec<f64>> {
+        let sc = self.scenario.as_ref()?;
+        let g = &sc.control.gains;
+        let gain = |v: &Vec<f64>| v.get(j).copied().unwrap_or(0.0);
+        let gains = (gain(&g.jv), gain(&g.dv), gain(&g.kv));
+        if !(gains.0 > 0.0) {
+            return None;
+        }
+        let f = self.series(self.truth?, &format!("force{part}"), j);
+        let angle = PrescribedMotion::prescribed_angles(gains, sc.ts_s, theta_cmd, &f).ok()?;
+        match self.arc {
+            None => Some(angle),
+            Some(None) => None,
+            Some(Some(r)) => {
+                let task: Vec<f64> = match part {
+                    "" => {
+                        let a = self.series(self.command, "task_position_periodic", j);
+                        let b = self.series(self.command, "task_position_aperiodic", j);
+                        a.iter().zip(&b).map(|(x, y)| x + y).collect()
+                    }
+                    p => self.series(self.command, &format!("task_position{p}"), j),
+                };
+                Some(
+                    task.iter()
+                        .zip(angle.iter().zip(theta_cmd))
+                        .map(|(s, (a, c))| s + 1000.0 * r * (a - c))
+                        .collect(),
+                )
+            }
         }
     }
 
@@ -566,6 +738,7 @@ impl<'a> Run<'a> {
                     x0: a,
                     x1: b,
                     color: colors::STOP,
+                    band: Band::Full,
                 });
             }
             panels.push(p);

@@ -93,6 +93,32 @@ pub struct Span {
     pub x0: f64,
     pub x1: f64,
     pub color: RGBColor,
+    /// Where it is shaded: the panel's whole height, or a strip along its bottom.
+    pub band: Band,
+}
+
+/// The height a [`Span`] is shaded over.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Band {
+    /// The plotting area's whole height, behind the lines.
+    Full,
+    /// A strip [`STRIP_PX`] high along the bottom of the plotting area, above the lines, the
+    /// given number of strips up from the bottom (0: the lowest).
+    Strip(u8),
+}
+
+/// Height (px) of a [`Band::Strip`].
+pub const STRIP_PX: i32 = 10;
+
+/// Fits a panel's y-axis to the data of one x interval (the graded windows) rather than to all
+/// of it; what lies outside it and off the axis is clipped, and the caption says so.
+#[derive(Debug, Clone, PartialEq)]
+pub struct YFit {
+    /// The x interval whose data (and limit lines) set the y-axis.
+    pub x0: f64,
+    pub x1: f64,
+    /// What the clipped part is, for the caption (e.g. "start-up").
+    pub clipped: String,
 }
 
 /// One chart.
@@ -110,6 +136,44 @@ pub struct Panel {
     pub y_range: Option<(f64, f64)>,
     /// x ranges the legend must not cover (the aperiodic events: the part worth seeing).
     pub keep_clear: Vec<(f64, f64)>,
+    /// Fit the y-axis to the data of this x interval only (unless `y_range` is set).
+    pub y_fit: Option<YFit>,
+}
+
+/// Where a panel was drawn and how it was scaled: its caption as drawn, its axes' ranges and
+/// its plotting area in pixels (for checking a figure's pixels against its data).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PanelLayout {
+    /// The caption as drawn (with a clipping note).
+    pub title: String,
+    /// The x-axis range (plot coordinates: log10 of x on a logarithmic axis).
+    pub x: (f64, f64),
+    /// The y-axis range.
+    pub y: (f64, f64),
+    /// With a [`YFit`]: the range of the data outside its interval that the axis clips
+    /// (`None`: nothing is clipped).
+    pub clipped: Option<(f64, f64)>,
+    /// The plotting area in pixels of the figure: `(left, top, right, bottom)`, right and
+    /// bottom exclusive.
+    pub area: (i32, i32, i32, i32),
+}
+
+impl PanelLayout {
+    /// The pixel (column, row) of the figure at the plot coordinates `(x, y)`, as plotters
+    /// maps them.
+    pub fn pixel(&self, x: f64, y: f64) -> (i32, i32) {
+        let (l, t, r, b) = self.area;
+        let map = |v: f64, (v0, v1): (f64, f64), (p0, p1): (i32, i32)| {
+            let k = (v - v0) / (v1 - v0);
+            let n = (p1 - p0) as f64;
+            if n >= 0.0 {
+                p0 + (n * k + 1e-3).floor() as i32
+            } else {
+                p0 + (n * k - 1e-3).ceil() as i32
+            }
+        };
+        (map(x, self.x, (l, r - 1)), map(y, self.y, (b - 1, t)))
+    }
 }
 
 /// A figure: a title and panels on a grid of `cols` columns, filled row by row.
@@ -135,10 +199,10 @@ pub enum RenderError {
 /// into place, so that `path` is never half-written.
 pub fn render(fig: &Figure, path: &Path) -> Result<(), RenderError> {
     if std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
-        return draw(fig, path); // a device or a pipe: in place
+        return draw(fig, path).map(|_| ()); // a device or a pipe: in place
     }
     let temp = patwin::output::temp_path(path);
-    let result = draw(fig, &temp).and_then(|()| {
+    let result = draw(fig, &temp).and_then(|_| {
         std::fs::rename(&temp, path).map_err(|e| RenderError::Drawing {
             reason: format!("cannot move it into place: {e}"),
         })
@@ -149,12 +213,24 @@ pub fn render(fig: &Figure, path: &Path) -> Result<(), RenderError> {
     result
 }
 
-fn draw(fig: &Figure, path: &Path) -> Result<(), RenderError> {
+/// How `fig`'s panels are laid out and scaled when drawn (drawn into memory, exactly as
+/// [`render`] draws the file).
+pub fn layout(fig: &Figure) -> Result<Vec<PanelLayout>, RenderError> {
+    let mut buf = vec![0u8; fig.width as usize * fig.height as usize * 3];
+    let backend = BitMapBackend::with_buffer(&mut buf, (fig.width, fig.height));
+    draw_on(fig, backend)
+}
+
+fn draw(fig: &Figure, path: &Path) -> Result<Vec<PanelLayout>, RenderError> {
+    draw_on(fig, BitMapBackend::new(path, (fig.width, fig.height)))
+}
+
+fn draw_on(fig: &Figure, backend: BitMapBackend<'_>) -> Result<Vec<PanelLayout>, RenderError> {
     register_font();
     let err = |e: &dyn std::fmt::Display| RenderError::Drawing {
         reason: e.to_string(),
     };
-    let root = BitMapBackend::new(path, (fig.width, fig.height)).into_drawing_area();
+    let root = backend.into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let (head, body) = root.split_vertically(44);
     head.draw(&Text::new(
@@ -166,21 +242,25 @@ fn draw(fig: &Figure, path: &Path) -> Result<(), RenderError> {
     let cols = fig.cols.max(1);
     let rows = fig.panels.len().div_ceil(cols).max(1);
     let areas = body.split_evenly((rows, cols));
+    let mut layouts = Vec::new();
     for (area, panel) in areas.iter().zip(&fig.panels) {
-        draw_panel(area, panel).map_err(|e| err(&e))?;
+        layouts.push(draw_panel(area, panel).map_err(|e| err(&e))?);
     }
     root.present().map_err(|e| err(&e))?;
-    Ok(())
+    Ok(layouts)
 }
 
-type AreaResult =
-    Result<(), DrawingAreaErrorKind<<BitMapBackend<'static> as DrawingBackend>::ErrorType>>;
+type AreaResult<T = ()> =
+    Result<T, DrawingAreaErrorKind<<BitMapBackend<'static> as DrawingBackend>::ErrorType>>;
 
 fn to_x(log: bool, v: f64) -> f64 {
     if log { v.log10() } else { v }
 }
 
-fn draw_panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, panel: &Panel) -> AreaResult {
+fn draw_panel(
+    area: &DrawingArea<BitMapBackend<'_>, Shift>,
+    panel: &Panel,
+) -> AreaResult<PanelLayout> {
     let log = panel.x_log;
     // x range (plot coordinates).
     let (mut x0, mut x1) = match panel.x_range {
@@ -246,12 +326,24 @@ fn draw_panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, panel: &Panel) -> Ar
             })
         })
         .collect();
+    // With a fit, only the points inside its x interval set the axis.
+    let fit = panel
+        .y_fit
+        .as_ref()
+        .filter(|_| panel.y_range.is_none())
+        .map(|f| (to_x(log, f.x0), to_x(log, f.x1)));
+    let inside = |d: &Vec<(f64, f64)>, keep: bool| -> Vec<(f64, f64)> {
+        d.iter()
+            .copied()
+            .filter(|p| fit.is_none_or(|(a, b)| (p.0 >= a && p.0 <= b) == keep))
+            .collect()
+    };
     let (y0, y1) = match panel.y_range {
         Some(r) => r,
         None => {
             let mut r: Option<(f64, f64)> = None;
             for d in data.iter().chain(lower.iter().flatten()) {
-                if let Some((a, b)) = y_bounds(d) {
+                if let Some((a, b)) = y_bounds(&inside(d, true)) {
                     r = Some(r.map_or((a, b), |(c, e)| (c.min(a), e.max(b))));
                 }
             }
@@ -270,13 +362,37 @@ fn draw_panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, panel: &Panel) -> Ar
         }
     };
 
+    // What the fit leaves off the axis: the range of the data outside its interval, when it
+    // reaches past the axis.
+    let clipped = fit.and_then(|_| {
+        let mut r: Option<(f64, f64)> = None;
+        for d in data.iter().chain(lower.iter().flatten()) {
+            if let Some((a, b)) = y_bounds(&inside(d, false)) {
+                r = Some(r.map_or((a, b), |(c, e)| (c.min(a), e.max(b))));
+            }
+        }
+        r.filter(|&(a, b)| a < y0 || b > y1)
+    });
+    let title = match (clipped, &panel.y_fit) {
+        (Some((a, b)), Some(f)) => {
+            let g = |v: f64| super::axis::compact(v, 3);
+            format!(
+                "{}; {} clipped ({} to {})",
+                panel.title,
+                f.clipped,
+                g(a),
+                g(b)
+            )
+        }
+        _ => panel.title.clone(),
+    };
     let clear_x: Vec<(f64, f64)> = panel
         .keep_clear
         .iter()
         .map(|&(a, b)| (to_x(log, a), to_x(log, b)))
         .collect();
     let mut chart = ChartBuilder::on(area)
-        .caption(panel.title.clone(), (FONT, 17))
+        .caption(title.clone(), (FONT, 17))
         .margin(10)
         .x_label_area_size(40)
         .y_label_area_size(72)
@@ -323,14 +439,25 @@ fn draw_panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, panel: &Panel) -> Ar
         chart.draw_series(minor.map(|v| PathElement::new(vec![(v, y0), (v, y1)], style)))?;
     }
 
-    for s in &panel.spans {
+    let (px, py) = chart.plotting_area().get_pixel_range();
+    let area_px = (px.start, py.start, px.end, py.end);
+    // A strip's height in y units.
+    let strip = (y1 - y0) * STRIP_PX as f64 / (py.end - py.start).max(1) as f64;
+    let span_series = |chart: &mut ChartContext<'_, _, _>, s: &Span, band: Band| -> AreaResult {
+        if s.band != band {
+            return Ok(());
+        }
         let (a, b) = (to_x(log, s.x0).max(x0), to_x(log, s.x1).min(x1));
         if b <= a {
-            continue;
+            return Ok(());
         }
+        let (lo, hi) = match band {
+            Band::Full => (y0, y1),
+            Band::Strip(k) => (y0 + k as f64 * strip, y0 + (k as f64 + 1.0) * strip),
+        };
         let color = s.color;
         let series = chart.draw_series(std::iter::once(Rectangle::new(
-            [(a, y0), (b, y1)],
+            [(a, lo), (b, hi)],
             color.filled(),
         )))?;
         if let Some(label) = &s.label {
@@ -338,6 +465,10 @@ fn draw_panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, panel: &Panel) -> Ar
                 Rectangle::new([(x, y - 6), (x + 20, y + 6)], color.filled())
             });
         }
+        Ok(())
+    };
+    for s in &panel.spans {
+        span_series(&mut chart, s, Band::Full)?;
     }
     for h in &panel.hlines {
         let style = ShapeStyle::from(&h.color).stroke_width(2);
@@ -422,6 +553,12 @@ fn draw_panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, panel: &Panel) -> Ar
             }
         }
     }
+    // The strips go over the lines, so that a window is seen wherever the data runs.
+    for s in &panel.spans {
+        if let Band::Strip(k) = s.band {
+            span_series(&mut chart, s, Band::Strip(k))?;
+        }
+    }
     if labelled {
         chart
             .configure_series_labels()
@@ -431,7 +568,13 @@ fn draw_panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, panel: &Panel) -> Ar
             .label_font((FONT, 13))
             .draw()?;
     }
-    Ok(())
+    Ok(PanelLayout {
+        title,
+        x: (x0, x1),
+        y: (y0, y1),
+        clipped,
+        area: area_px,
+    })
 }
 
 /// The corner for the legend that hides the least: never over a `keep_clear` range (the event
@@ -553,6 +696,12 @@ pub mod colors {
     pub const STARTUP: RGBColor = RGBColor(228, 228, 228);
     /// Background of a protective stop.
     pub const STOP: RGBColor = RGBColor(255, 214, 214);
+    /// Background of a scenario's aperiodic event (`events_s`).
+    pub const EVENT: RGBColor = RGBColor(255, 240, 190);
+    /// Strip of the steady graded window.
+    pub const GRADED_STEADY: RGBColor = RGBColor(0, 158, 115);
+    /// Strip of an event's graded window.
+    pub const GRADED_EVENT: RGBColor = RGBColor(204, 121, 167);
     /// A sequence for several curves of one kind.
     pub const CYCLE: [RGBColor; 6] = [BLUE, VERMILION, GREEN, PURPLE, ORANGE, SKY];
 }

@@ -309,10 +309,7 @@ fn graded_spans(
         let steady = w.name == "steady";
         for (a, b) in spans(time, |i| {
             let t = time[i] - ts;
-            running(i)
-                && t >= w.from_s
-                && t <= w.until_s
-                && !(steady && settling(t, &sc.events_s))
+            running(i) && t >= w.from_s && t <= w.until_s && !(steady && settling(t, &sc.events_s))
         }) {
             out.push((a, b, w.name));
         }
@@ -514,12 +511,7 @@ impl<'a> Run<'a> {
             band: Band::Full,
         }));
         for (name, color, row, label) in [
-            (
-                "steady",
-                colors::GRADED_STEADY,
-                0,
-                "graded: steady window",
-            ),
+            ("steady", colors::GRADED_STEADY, 0, "graded: steady window"),
             ("event", colors::GRADED_EVENT, 1, "graded: event window"),
         ] {
             let mut first = true;
@@ -561,16 +553,21 @@ impl<'a> Run<'a> {
             None => ("", "angle (rad)", "torque (N m)"),
         };
         let field = |f: &str| format!("{prefix}{f}");
-        let sum = |a: &[f64], b: &[f64]| -> Vec<f64> { a.iter().zip(b).map(|(x, y)| x + y).collect() };
+        let sum =
+            |a: &[f64], b: &[f64]| -> Vec<f64> { a.iter().zip(b).map(|(x, y)| x + y).collect() };
         let t = &self.time;
         let kinds = self
             .scenario
             .as_ref()
             .map_or([None; 3], |sc| graded_kinds(sc.control.control_type));
         let mut panels = Vec::new();
-        for (row, (part, what)) in [("", ""), ("_periodic", "periodic "), ("_aperiodic", "aperiodic ")]
-            .into_iter()
-            .enumerate()
+        for (row, (part, what)) in [
+            ("", ""),
+            ("_periodic", "periodic "),
+            ("_aperiodic", "aperiodic "),
+        ]
+        .into_iter()
+        .enumerate()
         {
             for force in [false, true] {
                 let q = if force { "force" } else { "position" };
@@ -582,10 +579,16 @@ impl<'a> Run<'a> {
                         p => f(p),
                     }
                 };
-                let truth = self.truth.map(|tr| self.series(tr, &field(&format!("{q}{part}")), j));
+                let truth = self
+                    .truth
+                    .map(|tr| self.series(tr, &field(&format!("{q}{part}")), j));
                 let mut lines = vec![
                     Line::new(
-                        if force { "estimate (RTOB, /pa)" } else { "estimate (encoder, /pa)" },
+                        if force {
+                            "estimate (RTOB, /pa)"
+                        } else {
+                            "estimate (encoder, /pa)"
+                        },
                         colors::SKY,
                         t.clone(),
                         self.series(pa, &field(&format!("{q}{part}")), j),
@@ -610,10 +613,18 @@ impl<'a> Run<'a> {
                         t.clone(),
                         v,
                     )),
-                    None => lines.push(Line::new(label, colors::VERMILION, t.clone(), command(prefix))),
+                    None => lines.push(Line::new(
+                        label,
+                        colors::VERMILION,
+                        t.clone(),
+                        command(prefix),
+                    )),
                 }
                 let title = match part {
-                    "" if force => format!("force: truth, RTOB estimate and command{}", tag(kind, force)),
+                    "" if force => format!(
+                        "force: truth, RTOB estimate and command{}",
+                        tag(kind, force)
+                    ),
                     "" => format!("position: truth, estimate and command{}", tag(kind, force)),
                     _ => format!("{what}{q}{}", tag(kind, force)),
                 };

@@ -190,8 +190,7 @@ fn the_figures_show_what_the_verdict_grades() {
         );
     }
     let mut checked = 0;
-    for panel in 0..6 {
-        let l = &lay[panel];
+    for (panel, l) in lay.iter().enumerate() {
         let span = EVENT; // the legends keep off it
         let truth = rows_per_column(l, line(fig, panel, "truth"), span);
         let estimate = rows_per_column(l, line(fig, panel, "estimate"), span);

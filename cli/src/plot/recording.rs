@@ -215,6 +215,9 @@ fn tag(kind: Option<Kind>, force: bool) -> &'static str {
     }
 }
 
+/// A span the verdict graded: (from s, until s, "steady" or "event").
+type GradedSpan = (f64, f64, &'static str);
+
 /// A safety limit of the scenario: (quasi-static N, transient N).
 type Limit = Option<(f64, f64)>;
 
@@ -240,8 +243,8 @@ struct Run<'a> {
     stops: Vec<(f64, f64)>,
     /// The scenario's aperiodic events `events_s` (s), kept clear of legends.
     events: Vec<(f64, f64)>,
-    /// The spans the verdict graded (s): (from, until, "steady" or "event").
-    graded: Vec<(f64, f64, &'static str)>,
+    /// The spans the verdict graded.
+    graded: Vec<GradedSpan>,
     /// The x interval the aperiodic panels fit their y-axis to (s).
     fit: Option<(f64, f64)>,
     wall_limit: Limit,
@@ -295,7 +298,7 @@ fn graded_spans(
     sc: &Scenario,
     time: &[f64],
     contact: &Table,
-) -> (Vec<(f64, f64, &'static str)>, Option<(f64, f64)>) {
+) -> (Vec<GradedSpan>, Option<(f64, f64)>) {
     let ts = sc.ts_s;
     let Some(&last) = time.last() else {
         return (Vec::new(), None);

@@ -114,8 +114,9 @@ pub const STRIP_PX: i32 = 10;
 /// of it; what lies outside it and off the axis is clipped, and the caption says so.
 #[derive(Debug, Clone, PartialEq)]
 pub struct YFit {
-    /// The x interval whose data (and limit lines) set the y-axis.
+    /// The start of the x interval whose data (and limit lines) set the y-axis.
     pub x0: f64,
+    /// Its end.
     pub x1: f64,
     /// What the clipped part is, for the caption (e.g. "start-up").
     pub clipped: String,

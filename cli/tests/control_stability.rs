@@ -188,3 +188,143 @@ fn the_scenario_s_loop_carries_the_profile_s_model_errors() {
         }
     }
 }
+
+/// Position control of `joint` alone at posture (b) under the realistic profile's flexible
+/// gears, delay and amplifier, with Coulomb friction and a nominal model equal to the truth
+/// (Jn = the true inertia `jn`, rotor included), following a 0.1 rad sine for 1 s at DOB cutoff
+/// `g`. Returns the setup's loop gear and the RMS change of the joint's current per tick over
+/// the last 0.25 s, as a share of its current limit.
+fn run_flexible(joint: &str, g: f64, jn: f64) -> (Ending, f64) {
+    let mut json = common::json("position");
+    let obj = json.as_object_mut().unwrap();
+    obj.remove("operator");
+    obj.insert(
+        "commands".into(),
+        serde_json::json!({"position_periodic": {joint: [
+            {"amplitude": 0.1, "omega_rad_per_s": std::f64::consts::PI}
+        ]}}),
+    );
+    obj.insert("events_s".into(), serde_json::json!([]));
+    obj.insert("duration_s".into(), serde_json::json!(1.0));
+    obj.insert(
+        "realism".into(),
+        serde_json::json!({"profile": "realistic", "breakaway_ratio": 1.0, "model_error":
+            {"inertia": 0, "torque_constant": 0, "friction": 0, "mass": 0}}),
+    );
+    obj.insert(
+        "control".into(),
+        serde_json::json!({
+            "type": "position",
+            "joints": [joint],
+            "gains": {"jn": [jn], "g": [g], "ki": [400], "kd": [40]},
+            "pasf": {"period": 2.0, "rho_startup": 1.0, "rho": 0.01, "t_switch": 10.0}
+        }),
+    );
+    let dir = common::temp_dir(&format!("stability-flex-{joint}-{}", g.round()));
+    let path = common::write_scenario(&dir, "position.json", json);
+    let setup = Setup::from_file(&path, None).expect("builds");
+    let j = setup.controlled()[0];
+    let limit = setup.description().joints[j].motor.current_limit;
+    let (mut prev, mut sum, mut n) = (0.0, 0.0, 0u64);
+    let mut obs = |t: &patwin::record::tick::Tick| {
+        let i = t.joints.current[j];
+        if t.time_ns as f64 * 1e-9 > 0.75 {
+            sum += (i - prev) * (i - prev);
+            n += 1;
+        }
+        prev = i;
+    };
+    let summary = sim::run(setup, RunOptions::default().observe(&mut obs));
+    (summary.ending, (sum / n.max(1) as f64).sqrt() / limit)
+}
+
+/// The loop `analyze stability --scenario` builds for `joint` of the flexible position run
+/// (its gear from the twin's flexible joint), with Jn = the truth; `rigid` drops the gear.
+fn flexible_loop(joint: &str, jn: f64, rigid: bool) -> f64 {
+    let mut json = common::json("position");
+    let obj = json.as_object_mut().unwrap();
+    obj.remove("operator");
+    obj.insert("events_s".into(), serde_json::json!([]));
+    obj.insert(
+        "control".into(),
+        serde_json::json!({
+            "type": "position",
+            "joints": [joint],
+            "gains": {"jn": [jn], "g": [1000], "ki": [400], "kd": [40]},
+            "pasf": {"period": 2.0, "rho_startup": 1.0, "rho": 0.01, "t_switch": 10.0}
+        }),
+    );
+    obj.insert(
+        "realism".into(),
+        serde_json::json!({"profile": "realistic", "breakaway_ratio": 1.0, "model_error":
+            {"inertia": 0, "torque_constant": 0, "friction": 0, "mass": 0}}),
+    );
+    let dir = common::temp_dir(&format!("stability-flex-loop-{joint}"));
+    let path = common::write_scenario(&dir, "position.json", json);
+    let mut args = vec![
+        "analyze",
+        "stability",
+        "--scenario",
+        path.to_str().unwrap(),
+        "--json",
+    ];
+    if rigid {
+        args.push("--rigid-gears");
+    }
+    let (code, stdout, stderr) = common::patwin_out(&args);
+    assert_eq!(code, Some(0), "{stderr}");
+    let doc: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(doc["params"]["gear"].is_object(), !rigid, "{stdout}");
+    doc["max_stable_g_rad_s"].as_f64().unwrap()
+}
+
+/// The flexible gears in the loop, against a sweep of g on the twin. Stable here means no
+/// sustained oscillation: the current changes by less than 2 % of its limit per tick (RMS over
+/// the last 0.25 s of the run). Measured: the stable runs stay below 0.4 %, the oscillating
+/// ones above 10 % (joint 3 at 2835 rad/s: 0.02 %, at 3500: 19 %; joint 2 at 8000: 0.33 %, at
+/// 9500: 15 %).
+///
+/// With the gear the predicted limit is a lower bound within a factor 2 of the twin's, not
+/// ±20 %: joint 3 (U, rotor 35 % of the inertia, mode 1078 rad/s) is predicted 1896 rad/s and
+/// the twin is stable up to 2800-3500 (1.5-1.85x); joint 2 (L, mode 315 rad/s) 5482 against
+/// 8000-9500 (1.45-1.75x). The rigid analysis is far off for joint 3 (no limit below the
+/// Nyquist frequency: it misses the rotor's gain Mn/J_m = 2.9 above the mode, which is what
+/// makes the twin oscillate at 2700 rad/s) and closer for joint 2 (9848). What the two-inertia
+/// model still lacks against the twin is not identified (not the filters' Tustin
+/// discretization: evaluated at z = e^(jω ts) the limits move by 0.3 %).
+#[test]
+fn the_flexible_gears_bound_the_dob_cutoff_as_the_twin_shows() {
+    let desc = RobotDescription::load(
+        std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+            .join("robot/motoman_yr_upj3.urdf"),
+    )
+    .unwrap();
+    let q0 = desc.posture("b").unwrap().to_vec();
+    let m = NominalModel::new(&desc).unwrap().mass_matrix_diagonal(&q0);
+    for (joint, jn) in [("joint_3_u", m[2]), ("joint_2_l", m[1])] {
+        let limit = flexible_loop(joint, jn, false);
+        let rigid = flexible_loop(joint, jn, true);
+        assert!(
+            limit > 500.0 && limit < 0.7 * rigid,
+            "{joint}: the gear lowers the limit: {limit:.0} against rigid {rigid:.0} rad/s"
+        );
+        let (ending, ripple) = run_flexible(joint, 0.8 * limit, jn);
+        assert_eq!(ending, Ending::Completed, "{joint} at 0.8 x {limit:.0}");
+        assert!(
+            ripple < 0.02,
+            "{joint}: g = 0.8 x {limit:.0} rad/s is stable on the twin: {ripple:.2e} of the limit"
+        );
+        let (ending, ripple) = run_flexible(joint, 2.0 * limit, jn);
+        assert!(
+            matches!(ending, Ending::Diverged(_)) || ripple > 0.02,
+            "{joint}: g = 2 x {limit:.0} rad/s oscillates on the twin: {ending:?}, \
+             {ripple:.2e} of the limit"
+        );
+        if joint == "joint_3_u" {
+            assert!(
+                rigid > 2.0 * limit,
+                "the rigid analysis calls 2 x {limit:.0} stable ({rigid:.0})"
+            );
+        }
+    }
+}

@@ -1,9 +1,11 @@
 //! Frequency-domain analysis: the PASF response (analytic and measured from the discrete
-//! filter), the interference of eq. (7), and the complementary sensitivity functions of
-//! the controls. Plain functions returning serde-serializable structs, for the CLI and for
-//! figure generation.
+//! filter), the interference of eq. (7), the complementary sensitivity functions of the
+//! controls (with the twin's flexible gears where it has them) and the stability margins.
+//! Plain functions returning serde-serializable structs, for the CLI and for figure
+//! generation.
 
 pub mod bode;
+pub mod gear;
 pub mod interference;
 pub mod pasf_response;
 pub mod sensitivity;
@@ -12,7 +14,7 @@ pub mod stability;
 pub use bode::Bode;
 pub use pasf_response::{PasfAnalysis, PasfPoint, PasfResponse, pasf_analytic, pasf_response};
 pub use sensitivity::{
-    SensitivityParams, SensitivityResponse, complementary_sensitivity, loop_transfer,
+    Gear, SensitivityParams, SensitivityResponse, complementary_sensitivity, loop_transfer,
     sensitivity_response,
 };
 pub use stability::{Margins, margins, max_stable_g};

@@ -32,12 +32,29 @@
 //! `1 − Q e^(−s ts)` in both
 //! ([`crate::analysis::stability`]). All four are off by default (the paper's T).
 //!
+//! A flexible gear ([`Gear`], the twin's two-inertia joint of [`crate::twin::flex`]) replaces
+//! the rigid plant `1/(Mn s + Ze)` by the rotor's admittance, the encoder being on the rotor:
+//!
+//! ```text
+//! J_m s v_m = τ − Zs (v_m − v_l),   J_l s v_l + Ze v_l = Zs (v_m − v_l),   Zs = c + k/s
+//! H(s) = v_m/τ = 1 / (J_m s + Zs (J_l s + Ze)/(J_l s + Ze + Zs))
+//! L(s) = P Gv Mn H (Q s + K_c) / (1 − Q)
+//! ```
+//!
+//! with the truth's inertias (J_m the reflected rotor, J_l the link side) against the
+//! controller's nominal Mn, so that a nominal inertia off the truth shows as a loop gain
+//! Mn/(J_m + J_l) at low frequencies and Mn/J_m above the gear's mode. The RTOB's force
+//! `f̂ = τ − Mn s v_m` is then `(1/H − Mn s) v_m`, which K_c's force terms take in place of
+//! `Ze v` (the two are equal for the rigid nominal plant). Without a gear L is the nominal
+//! loop above, unchanged.
+//!
 //! Defaults (Fig. 7): Mn = 0.3, Ktn = 0.24, Ki = 6400, Kd = 240, Kf = 5, Mv = 0.1, Dv = 50,
 //! Kv = 800, ρ = 1 rad/s, Π = 2π s. Not in the caption, chosen: DOB cutoff g = 500 rad/s
 //! (Table III's DOB cutoff of the 1-DOF experiments), environment D = 10 N s/m and
 //! K = 1000 N/m (a soft environment inside the range Fig. 7 sweeps).
 
 use super::bode::{Bode, log_grid};
+pub use super::gear::Gear;
 use super::pasf_response::pasf_analytic;
 use crate::control::ControlType;
 use crate::control::law::{Atom, Ctrl, law};
@@ -85,6 +102,14 @@ pub struct SensitivityParams {
     /// Pseudo-derivative cutoff g_pd (rad/s) of the measured velocity; 0: the true velocity.
     #[serde(default)]
     pub g_pd: f64,
+    /// A flexible gear between the motor and the link, the encoder on the rotor; `None`: a
+    /// rigid joint (the nominal plant `1/(Mn s + Ze)`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gear: Option<Gear>,
+    /// The PASF taken as this constant F (0: a P/A law's aperiodic loop, 1: its periodic one;
+    /// [`crate::analysis::stability`]'s envelopes); `None`: the PASF's response (eq. 5).
+    #[serde(skip)]
+    pub pasf_envelope: Option<f64>,
 }
 
 impl Default for SensitivityParams {
@@ -107,6 +132,8 @@ impl Default for SensitivityParams {
             ts: 0.0,
             amplifier_hz: 0.0,
             g_pd: 0.0,
+            gear: None,
+            pasf_envelope: None,
         }
     }
 }
@@ -135,21 +162,34 @@ pub struct SensitivityResponse {
 
 /// `K_c(jω)` of a control type from Table II (see the module docs).
 pub fn loop_gain(c: ControlType, p: &SensitivityParams, omega: f64) -> Complex<f64> {
+    let ze = Complex::new(p.d, 0.0) + p.k / Complex::new(0.0, omega);
+    loop_gain_with_force(c, p, omega, ze)
+}
+
+/// `K_c(jω)` with the force the controller reads per unit of measured velocity, `f̂ = zf v`
+/// (N m s/rad; `Ze` for the rigid nominal plant).
+pub fn loop_gain_with_force(
+    c: ControlType,
+    p: &SensitivityParams,
+    omega: f64,
+    zf: Complex<f64>,
+) -> Complex<f64> {
     let s = Complex::new(0.0, omega);
     let one = Complex::new(1.0, 0.0);
     let l = law(c);
-    let f = if l.separated {
+    let f = if let Some(f) = p.pasf_envelope {
+        Complex::new(f, 0.0)
+    } else if l.separated {
         pasf_analytic(1, p.rho, p.period, omega)
     } else {
         one
     };
-    let ze = one * p.d + p.k / s;
     let zv = one * p.dv + p.kv / s;
     let hv = s * p.mv + zv;
     let g = if l.separated {
-        [f, one - f, f * ze, (one - f) * ze]
+        [f, one - f, f * zf, (one - f) * zf]
     } else {
-        [one, Complex::new(0.0, 0.0), ze, Complex::new(0.0, 0.0)]
+        [one, Complex::new(0.0, 0.0), zf, Complex::new(0.0, 0.0)]
     };
     let cv = one * p.kd + p.ki / s;
     let n = if l.separated { 2 } else { 1 };
@@ -217,15 +257,35 @@ fn dob_denominator(p: &SensitivityParams, q: Complex<f64>, omega: f64) -> Comple
     }
 }
 
-/// The nominal loop's transfer `L(jω) = P Gv (Q s + K_c) / ((1 − Q)(s + Ze/Mn))`: the closed
+/// The loop's transfer `L(jω) = P Gv (Q s + K_c) / ((1 − Q)(s + Ze/Mn))` (the nominal loop),
+/// or with a flexible gear `P Gv Mn H (Q s + K_c) / (1 − Q)` (see the module docs): the closed
 /// loop's characteristic equation is `1 + L = 0`.
 pub fn loop_transfer(c: ControlType, p: &SensitivityParams, omega: f64) -> Complex<f64> {
     let s = Complex::new(0.0, omega);
     let one = Complex::new(1.0, 0.0);
     let q = one * p.g / (s + p.g);
     let ze = one * p.d + p.k / s;
-    let kc = loop_gain(c, p, omega);
-    loop_lags(p, omega) * (q * s + kc) / (dob_denominator(p, q, omega) * (s + ze / p.mn))
+    let den = dob_denominator(p, q, omega);
+    match &p.gear {
+        None => {
+            let kc = loop_gain(c, p, omega);
+            loop_lags(p, omega) * (q * s + kc) / (den * (s + ze / p.mn))
+        }
+        Some(gear) => {
+            let h = gear.rotor_admittance(omega, ze);
+            let lags = loop_lags(p, omega);
+            // The RTOB's f̂ = Q (τ_ref_prev − Mn s v̂) per unit v̂ = Gv v_m, with the true torque
+            // τ = P τ_ref (the current of the tick before, e^(−s ts), against the actuator's).
+            let prev = if p.ts > 0.0 {
+                Complex::from_polar(1.0, -omega * p.ts)
+            } else {
+                one
+            };
+            let zf = q * (prev / (lags * h) - s * p.mn);
+            let kc = loop_gain_with_force(c, p, omega, zf);
+            loop_lags(p, omega) * p.mn * h * (q * s + kc) / den
+        }
+    }
 }
 
 /// Default grid: 1e-2 to 1e4 rad/s, 601 log-spaced points.

@@ -9,12 +9,23 @@
 //! The gain margin is −20 log|L| at the first phase crossover (arg L = −180°) above the last
 //! gain crossover. A loop whose gain is still above 1 at the top of the band (the Nyquist
 //! frequency π/ts of a sampled loop) is not stable.
+//!
+//! A P/A law's loop is affine in the PASF's F, which is 1 at the harmonics ω_k = 2πk/Π and 0
+//! between them within ±ρ, so its fast dynamics are two loops: the aperiodic one (F = 0) and
+//! the periodic one (F = 1). The margins are those of the worse of the two. Near each harmonic
+//! F ≈ ρ/(ρ + λ) (λ = s − jω_k), and `1 + L_a + F (L_p − L_a) = 0` puts one closed-loop pole at
+//! `λ_k = −ρ (1 + L_p(jω_k)) / (1 + L_a(jω_k))`: a slow mode, growing (Re λ_k > 0) at most at a
+//! few ρ, that a loop with flexible gears can have near its mode. Its largest growth rate is
+//! reported apart ([`Margins::comb_growth_per_s`]), not counted in `stable`: at ρ = 0.01 rad/s
+//! it takes minutes to show. (Taken over the full L, the comb's circles, one per harmonic, cross
+//! unit gain thousands of times, which is what the margins of a rigid loop ignore by sampling.)
 
 use serde::Serialize;
 
 use super::bode::log_grid;
 use super::sensitivity::{SensitivityParams, loop_lags, loop_transfer};
 use crate::control::ControlType;
+use crate::control::law::law;
 
 /// Margins of a loop.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -29,6 +40,11 @@ pub struct Margins {
     pub phase_crossover_rad_s: Option<f64>,
     /// Positive phase margin at every gain crossover.
     pub stable: bool,
+    /// A P/A law's loop the margins are taken from: "aperiodic" (F = 0) or "periodic" (F = 1).
+    pub envelope: Option<&'static str>,
+    /// A P/A law's slow modes at the PASF's harmonics: the largest Re λ_k (1/s; positive: a mode
+    /// that grows, e-folding in 1/Re λ_k s).
+    pub comb_growth_per_s: Option<f64>,
 }
 
 /// Frequencies searched: 1e-2 rad/s to the Nyquist frequency π/ts (1e6 rad/s when continuous).
@@ -69,8 +85,50 @@ fn continuous_phase(c: ControlType, p: &SensitivityParams, w: &[f64]) -> Vec<f64
     out
 }
 
-/// The margins of `c`'s loop with parameters `p`.
+/// The margins of `c`'s loop with parameters `p`: for a P/A law, those of the worse of its
+/// aperiodic and periodic loops, and the growth of its slow modes (see the module docs).
 pub fn margins(c: ControlType, p: &SensitivityParams) -> Margins {
+    if !law(c).separated || p.pasf_envelope.is_some() {
+        return loop_margins(c, p);
+    }
+    let env = |f: f64| SensitivityParams {
+        pasf_envelope: Some(f),
+        ..p.clone()
+    };
+    let (pa, pp) = (env(0.0), env(1.0));
+    let (a, b) = (loop_margins(c, &pa), loop_margins(c, &pp));
+    let pm = |m: &Margins| m.phase_margin_deg.unwrap_or(f64::INFINITY);
+    let periodic_worse = match (a.stable, b.stable) {
+        (true, false) => true,
+        (false, true) => false,
+        _ => pm(&b) < pm(&a),
+    };
+    let (mut m, name) = if periodic_worse {
+        (b, "periodic")
+    } else {
+        (a, "aperiodic")
+    };
+    m.envelope = Some(name);
+    let top = if p.ts > 0.0 {
+        std::f64::consts::PI / p.ts
+    } else {
+        1e6
+    };
+    let w0 = std::f64::consts::TAU / p.period;
+    let mut growth = f64::NEG_INFINITY;
+    let mut k = 1.0;
+    while k * w0 < top {
+        let w = k * w0;
+        let (la, lp) = (loop_transfer(c, &pa, w), loop_transfer(c, &pp, w));
+        growth = growth.max((-p.rho * (1.0 + lp) / (1.0 + la)).re);
+        k += 1.0;
+    }
+    m.comb_growth_per_s = growth.is_finite().then_some(growth);
+    m
+}
+
+/// The margins of one loop (a P/A law's full loop, comb included, when no envelope is set).
+fn loop_margins(c: ControlType, p: &SensitivityParams) -> Margins {
     let w = grid(p);
     let l: Vec<_> = w.iter().map(|&x| loop_transfer(c, p, x)).collect();
     let phase = continuous_phase(c, p, &w);
@@ -113,6 +171,8 @@ pub fn margins(c: ControlType, p: &SensitivityParams) -> Margins {
         stable: pm.is_none_or(|(m, _)| m > 0.0)
             && gm.is_none_or(|(g, _)| g > 0.0)
             && l.last().is_some_and(|x| x.norm() < 1.0),
+        envelope: None,
+        comb_growth_per_s: None,
     }
 }
 

@@ -8,7 +8,7 @@ use anyhow::Context;
 use patwin::analysis::bode::log_grid;
 use patwin::analysis::interference;
 use patwin::analysis::pasf_response::{PasfAnalysis, pasf_response};
-use patwin::analysis::sensitivity::{SensitivityParams, default_grid, sensitivity_response};
+use patwin::analysis::sensitivity::{Gear, SensitivityParams, default_grid, sensitivity_response};
 use patwin::analysis::stability::{margins, max_stable_g};
 use patwin::control::ControlType;
 use serde::Serialize;
@@ -146,6 +146,22 @@ pub struct LoopArgs {
     /// default without a scenario).
     #[arg(long)]
     g_pd: Option<f64>,
+    /// A rigid joint even where the scenario's realism makes the gear flexible.
+    #[arg(long, conflicts_with_all = ["gear_stiffness", "gear_damping", "rotor_inertia", "link_inertia"])]
+    rigid_gears: bool,
+    /// Flexible gear: torsional stiffness k (N m/rad, link side); with --rotor-inertia and
+    /// --link-inertia (a scenario's flexible joint gives all four).
+    #[arg(long)]
+    gear_stiffness: Option<f64>,
+    /// Flexible gear: torsional damping c (N m s/rad, link side; default 0).
+    #[arg(long)]
+    gear_damping: Option<f64>,
+    /// Flexible gear: reflected rotor inertia J_m = Gr² J_rotor (kg m²).
+    #[arg(long)]
+    rotor_inertia: Option<f64>,
+    /// Flexible gear: link-side inertia J_l it drives (kg m²).
+    #[arg(long)]
+    link_inertia: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -281,6 +297,13 @@ pub fn run(cmd: AnalyzeCommand) -> anyhow::Result<i32> {
                      puts the phase at 180 deg at DC"
                 );
                 print!("{}", param_table(&p));
+                println!("  gear: {}", gear_line(p.gear.as_ref()));
+                if p.gear.is_some() {
+                    println!(
+                        "  with the gear: T = -L/(1 + L), L = P Gv Mn H (Q s + K_c)/(1 - Q), H the \
+                         rotor's admittance of the two-inertia plant"
+                    );
+                }
                 println!("{:>12} {:>10} {:>10}", "omega", "gain dB", "phase deg");
                 for q in &r.points {
                     println!(
@@ -340,6 +363,7 @@ pub fn run(cmd: AnalyzeCommand) -> anyhow::Result<i32> {
                     "none".into()
                 }
             );
+            println!("  gear: {}", gear_line(p.gear.as_ref()));
             println!(
                 "  phase margin {} at {}",
                 opt(m.phase_margin_deg, "deg"),
@@ -350,6 +374,19 @@ pub fn run(cmd: AnalyzeCommand) -> anyhow::Result<i32> {
                 opt(m.gain_margin_db, "dB"),
                 opt(m.phase_crossover_rad_s, "rad/s")
             );
+            if let Some(e) = m.envelope {
+                println!("  (the margins of the {e} loop, the worse of the P/A law's two)");
+            }
+            if let Some(x) = m.comb_growth_per_s {
+                println!(
+                    "  slow modes at the PASF's harmonics: largest growth {x:.3e} 1/s{}",
+                    if x > 0.0 {
+                        format!(" (grows, e-folding in {:.0} s)", 1.0 / x)
+                    } else {
+                        " (all decay)".into()
+                    }
+                );
+            }
             println!("  stable: {}", if m.stable { "yes" } else { "NO" });
             match g_limit {
                 Some(g) if g >= g_max.min(0.99 * std::f64::consts::PI / p.ts.max(1e-300)) => {
@@ -366,6 +403,24 @@ pub fn run(cmd: AnalyzeCommand) -> anyhow::Result<i32> {
             }
             Ok(if m.stable { 0 } else { 2 })
         }
+    }
+}
+
+/// The gear of a loop in one line: its values and modes, or "rigid".
+fn gear_line(g: Option<&Gear>) -> String {
+    match g {
+        None => "rigid".into(),
+        Some(g) => format!(
+            "flexible, k {} N m/rad, c {} N m s/rad, rotor J_m {} kg m^2, link J_l {} kg m^2 \
+             (mode {:.0} rad/s, anti-resonance {:.0} rad/s; the encoder on the rotor, the \
+             truth's inertias against Mn)",
+            short(g.stiffness),
+            short(g.damping),
+            short(g.rotor_inertia),
+            short(g.link_inertia),
+            g.mode_rad_s(),
+            g.antiresonance_rad_s()
+        ),
     }
 }
 
@@ -410,6 +465,47 @@ fn param_table(p: &SensitivityParams) -> String {
         s.push_str(&format!("  {name:<32} {:>12} {unit}\n", short(v)));
     }
     s
+}
+
+/// The flexible gear of the loop: the scenario's (`from_scenario`) with the flags' values over
+/// it, none with `--rigid-gears`.
+fn gear(args: &LoopArgs, from_scenario: Option<Gear>) -> anyhow::Result<Option<Gear>> {
+    if args.rigid_gears {
+        return Ok(None);
+    }
+    let flags = [
+        args.gear_stiffness,
+        args.gear_damping,
+        args.rotor_inertia,
+        args.link_inertia,
+    ];
+    let g = match from_scenario {
+        Some(g) => g,
+        None if flags.iter().all(Option::is_none) => return Ok(None),
+        None => {
+            let need = |v: Option<f64>, flag: &str| {
+                v.ok_or_else(|| {
+                    anyhow::anyhow!(
+                        "{flag}: needed for a flexible gear (or give --scenario with one)"
+                    )
+                })
+            };
+            Gear {
+                stiffness: need(args.gear_stiffness, "--gear-stiffness")?,
+                damping: 0.0,
+                rotor_inertia: need(args.rotor_inertia, "--rotor-inertia")?,
+                link_inertia: need(args.link_inertia, "--link-inertia")?,
+            }
+        }
+    };
+    let g = Gear {
+        stiffness: args.gear_stiffness.unwrap_or(g.stiffness),
+        damping: args.gear_damping.unwrap_or(g.damping),
+        rotor_inertia: args.rotor_inertia.unwrap_or(g.rotor_inertia),
+        link_inertia: args.link_inertia.unwrap_or(g.link_inertia),
+    };
+    g.check().map_err(|e| anyhow::anyhow!("{e}"))?;
+    Ok(Some(g))
 }
 
 /// The control type and loop parameters `args` describe.
@@ -457,6 +553,7 @@ fn loop_params(args: &LoopArgs) -> anyhow::Result<(ControlType, SensitivityParam
         p.g_pd = gains.g_pd;
         p.amplifier_hz = setup.realism().amplifier_bandwidth_hz.unwrap_or(0.0);
         delay_ticks = setup.realism().delay_ticks;
+        p.gear = Gear::of_joint(&setup, j);
         scenario_type = Some(s.control.control_type);
     } else if args.realism.is_some() {
         anyhow::bail!("--realism: needs --scenario");
@@ -482,6 +579,7 @@ fn loop_params(args: &LoopArgs) -> anyhow::Result<(ControlType, SensitivityParam
             *dst = v;
         }
     }
+    p.gear = gear(args, p.gear)?;
     if let Some(d) = args.delay_ticks {
         delay_ticks = d;
     }

@@ -146,21 +146,20 @@ pub struct LoopArgs {
     /// default without a scenario).
     #[arg(long)]
     g_pd: Option<f64>,
-    /// A rigid joint even where the scenario's realism makes the gear flexible.
+    /// A rigid joint even where the scenario's realism makes the gear flexible
     #[arg(long, conflicts_with_all = ["gear_stiffness", "gear_damping", "rotor_inertia", "link_inertia"])]
     rigid_gears: bool,
-    /// Flexible gear: torsional stiffness k (N m/rad, link side); with --rotor-inertia and
-    /// --link-inertia (a scenario's flexible joint gives all four).
-    #[arg(long)]
+    /// Flexible gear: torsional stiffness k (N m/rad, link side; needs the two inertias)
+    #[arg(long, value_name = "N_M_PER_RAD")]
     gear_stiffness: Option<f64>,
-    /// Flexible gear: torsional damping c (N m s/rad, link side; default 0).
-    #[arg(long)]
+    /// Flexible gear: torsional damping c (N m s/rad, link side; default 0)
+    #[arg(long, value_name = "N_M_S_PER_RAD")]
     gear_damping: Option<f64>,
-    /// Flexible gear: reflected rotor inertia J_m = Gr² J_rotor (kg m²).
-    #[arg(long)]
+    /// Flexible gear: reflected rotor inertia J_m = Gr² J_rotor (kg m²)
+    #[arg(long, value_name = "KG_M2")]
     rotor_inertia: Option<f64>,
-    /// Flexible gear: link-side inertia J_l it drives (kg m²).
-    #[arg(long)]
+    /// Flexible gear: link-side inertia J_l it drives (kg m²)
+    #[arg(long, value_name = "KG_M2")]
     link_inertia: Option<f64>,
 }
 

@@ -1,7 +1,7 @@
 //! A recording rate below the tick rate (`record.rate_hz`, `run --record-rate`): the per-tick
 //! topics are the full-rate recording's messages every n ticks, to the bit; `/contact` keeps
 //! every tick in contact and the tick after; `/tf` keeps its own rate; the file is smaller and
-//! the summary gives its size; a rate that does not divide the tick rate is refused, naming
+//! the summary gives its size; `patwin plot` draws it; a rate that does not divide the tick rate is refused, naming
 //! the flag or the field.
 
 mod common;
@@ -117,6 +117,17 @@ fn a_lower_rate_keeps_every_nth_tick_and_every_contact_tick() {
         (bytes as f64) < 0.3 * std::fs::metadata(&full_path).unwrap().len() as f64,
         "{bytes} bytes"
     );
+
+    // `patwin plot` draws it (its /contact on the grid of the other topics).
+    let plots = dir.join("plots");
+    let (code, stderr) = common::patwin(&[
+        "plot",
+        low_path.to_str().unwrap(),
+        "--out",
+        plots.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(plots.join("low_contact.png").exists(), "{stderr}");
 }
 
 /// The scenario's `record.rate_hz` does what `--record-rate` does; a rate that is not a whole

@@ -235,7 +235,9 @@ struct Run<'a> {
     /// `/truth` (`None` in recordings without it).
     truth: Option<&'a Table>,
     command: &'a Table,
-    contact: &'a Table,
+    /// `/contact` on `/pa`'s grid (resampled from a recording at a lower rate, which keeps
+    /// every tick in contact).
+    contact: std::borrow::Cow<'a, Table>,
     task: &'a Table,
     /// Shaded start-up spans (s).
     startup: Vec<(f64, f64, String)>,
@@ -349,7 +351,15 @@ impl<'a> Run<'a> {
         if pa.is_empty() {
             return Err(not("/pa has no messages (a run of no ticks)".into()));
         }
-        for t in [command, contact, task] {
+        // At a recording rate below the tick rate, /contact also has every tick in contact:
+        // the figures draw it on the grid of the other topics.
+        let contact = match contact.len() > pa.len() {
+            true => contact
+                .at_times(&pa.time_ns)
+                .map_or(std::borrow::Cow::Borrowed(contact), std::borrow::Cow::Owned),
+            false => std::borrow::Cow::Borrowed(contact),
+        };
+        for t in [command, &*contact, task] {
             if t.len() != pa.len() {
                 return Err(not(format!(
                     "{} has {} messages but /pa {}: every tick topic must have one per tick",
@@ -421,7 +431,7 @@ impl<'a> Run<'a> {
             .and_then(|m| m.get("arc_radius_m"))
             .and_then(|r| r.parse::<f64>().ok());
         let (graded, fit) = match &typed {
-            Some(sc) => graded_spans(sc, &time, contact),
+            Some(sc) => graded_spans(sc, &time, &contact),
             None => (Vec::new(), None),
         };
         Ok(Run {
@@ -715,7 +725,7 @@ impl<'a> Run<'a> {
             ("wall_force", "wall", self.wall_limit),
             ("operator_force", "operator", self.operator_limit),
         ] {
-            let v = self.series(self.contact, field, 0);
+            let v = self.series(&self.contact, field, 0);
             let max = v
                 .iter()
                 .copied()

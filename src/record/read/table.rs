@@ -89,6 +89,58 @@ impl Table {
         self.columns.get(field)
     }
 
+    /// The messages at the log times `times_ns` (ascending), e.g. a `/contact` recorded at
+    /// the tick rate through a contact, on the grid of the per-tick topics of a recording at a
+    /// lower rate (`record.rate_hz`); `None` if one of the times has no message.
+    pub fn at_times(&self, times_ns: &[u64]) -> Option<Table> {
+        let mut rows = Vec::with_capacity(times_ns.len());
+        let mut i = 0;
+        for &t in times_ns {
+            while i < self.time_ns.len() && self.time_ns[i] < t {
+                i += 1;
+            }
+            if self.time_ns.get(i) != Some(&t) {
+                return None;
+            }
+            rows.push(i);
+        }
+        let columns = self
+            .columns
+            .iter()
+            .map(|(name, c)| {
+                let values = rows
+                    .iter()
+                    .flat_map(|&r| c.row(r).iter().copied())
+                    .collect();
+                let column = Column {
+                    width: c.width,
+                    values,
+                };
+                (name.clone(), column)
+            })
+            .collect();
+        let text = self
+            .text
+            .iter()
+            .map(|(name, c)| {
+                let index = rows.iter().map(|&r| c.index[r]).collect();
+                let column = TextColumn {
+                    dictionary: c.dictionary.clone(),
+                    index,
+                };
+                (name.clone(), column)
+            })
+            .collect();
+        Some(Table {
+            topic: self.topic.clone(),
+            schema_name: self.schema_name.clone(),
+            time_ns: times_ns.to_vec(),
+            columns,
+            text,
+            labels: self.labels.clone(),
+        })
+    }
+
     /// Names of all fields.
     pub fn field_names(&self) -> Vec<&str> {
         self.columns

@@ -32,13 +32,26 @@ pub(crate) struct WriterReport {
     pub bytes: u64,
 }
 
-/// zstd level of the chunks. Measured on the 2-core target, 6 joints with 2 controlled
-/// (benches/record.rs): level 1 costs the recorder thread about 8 µs CPU per tick for 652 B/tick;
-/// level 3 (zstd's default) about 35% more for 2% smaller files: full-precision f64 telemetry is
-/// mostly incompressible mantissa bits. Multithreaded zstd was slower (each chunk ends in a
-/// flush that waits for the worker).
+/// zstd level of the chunks: 1, measured against none, lz4 and zstd 3, 6, 9 on real traffic
+/// (`cargo bench --bench zstd_choice`, docs/recording.md; 2 cores, `nproc` 2, `lscpu` "AMD
+/// EPYC" family 25 model 1 under KVM, other builds running: load average 5-9). At 1 MiB chunks
+/// level 1 writes pvaf's 785 B/tick (one joint in task space) and the tuned pvai's 1394 B/tick
+/// (three) for 6.9 and 9.5 µs CPU per tick on the recorder thread (10.0 and 13.5 µs with the
+/// encoding); level 3 is 3.6-3.7 % smaller for 58-71 % more write CPU (+40-50 % of the thread),
+/// 6 and 9 4-5 % smaller for 3.8-5.8x: full-precision f64 telemetry is mostly incompressible
+/// mantissa bits. Level 1 keeps the recorder thread below the simulation thread (10.3 against
+/// 14.5 µs/tick in a pvaf run). A 10 s `patwin run` (temporary builds) took 18 % (pvaf) and
+/// 15 % (pvai) longer at level 3, with waits on the recorder in 3 of 6 runs, and 49-85 % longer
+/// at level 6 (the recorder is the bottleneck: 700-1000 waits). lz4 writes 16-22 % faster but
+/// 13-18 % larger, no compression 3x faster but 1.9-2.3x larger. Multithreaded zstd was slower
+/// (each chunk ends in a flush that waits for the worker).
 const ZSTD_LEVEL: u32 = 1;
-/// Uncompressed chunk size (bytes): about 0.1 s of a 6-joint run per chunk.
+/// Uncompressed chunk size (bytes): about 0.04-0.07 s of a run per chunk. Measured against
+/// 256 KiB and 4 MiB (zstd 1): sizes within 0.5 %; 256 KiB costs 15-18 % more write CPU (more
+/// chunk and index records), 4 MiB no less CPU (zstd 3 and above: more) and seeking (decoding
+/// one chunk, what Foxglove does to seek) 14-15 ms against 1.5-2.1 ms (256 KiB: 0.4 ms);
+/// `read_recording` takes the same time at all three (within the noise, 10 %). Foxglove asks
+/// for chunks of 4 MB or less; 1 MiB is also the `mcap` crate's default.
 const CHUNK_SIZE: u64 = 1024 * 1024;
 
 pub(crate) struct Sink {

@@ -88,7 +88,8 @@ fn computed_torque_under_the_realistic_profile_passes_the_position_objectives() 
 }
 
 /// A user's controller records the same topics as the scenario's own, each tick (the ticks'
-/// estimates read 0 where the controller has none).
+/// estimates read 0 where the controller has none), plus `/signals`, the signals it declares
+/// (the built-in controller declares none).
 #[test]
 fn a_users_controller_records_the_same_topics_as_a_built_in_one() {
     let dir = common::temp_dir("examples-topics");
@@ -105,15 +106,17 @@ fn a_users_controller_records_the_same_topics_as_a_built_in_one() {
         patwin::record::read::summarize(&mine).unwrap(),
         patwin::record::read::summarize(&builtin).unwrap(),
     );
-    assert_eq!(
-        a.topics.keys().collect::<Vec<_>>(),
-        b.topics.keys().collect::<Vec<_>>()
-    );
-    for (topic, t) in &a.topics {
+    let mut theirs: Vec<&String> = b.topics.keys().collect();
+    theirs.push(&a.topics.keys().find(|t| *t == "/signals").unwrap());
+    theirs.sort();
+    assert_eq!(a.topics.keys().collect::<Vec<_>>(), theirs);
+    for (topic, t) in a.topics.iter().filter(|(t, _)| *t != "/signals") {
         assert_eq!(t.message_count, b.count(topic), "{topic}");
         assert_eq!(t.schema_name, b.topics[topic].schema_name, "{topic}");
     }
     assert_eq!(a.count("/joints"), 500);
+    assert_eq!(a.count("/signals"), 500);
+    assert!(!b.topics.contains_key("/signals"));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

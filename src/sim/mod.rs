@@ -30,6 +30,7 @@ pub use objectives::{
     PrescribedMotion, Signals, ThresholdOverride, Verdict, graded_windows, prescribed_angle,
     settling,
 };
+pub(crate) use session::built_in_laws;
 pub use session::{Sensed, Sim, WrongCurrents};
 pub use sink::{FileSink, ObserverSink, SinkError, SinkExtra, SinkReport, TickHeader, TickSink};
 pub use summary::{

@@ -437,7 +437,7 @@ impl<'a> Sim<'a> {
 }
 
 /// The scenario's own controller: its joint laws, built with the setup (moved out of it).
-fn built_in_laws(setup: &mut Setup) -> JointLaws {
+pub(crate) fn built_in_laws(setup: &mut Setup) -> JointLaws {
     let gravity_only = setup.scenario.control.off.then(|| {
         setup
             .joint_params

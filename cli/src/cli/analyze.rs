@@ -1,5 +1,5 @@
-//! `patwin analyze pasf`, `patwin analyze sensitivity` and `patwin analyze stability`
-//! (docs/interfaces.md).
+//! `patwin analyze pasf`, `patwin analyze sensitivity`, `patwin analyze stability` and
+//! `patwin analyze response` (docs/interfaces.md).
 //!
 //! Results go to stdout (tables, or one JSON document with `--json`); errors to stderr. Gains
 //! at the -300 dB floor (an exact zero) are written as "zero" in the tables, -300 in JSON.
@@ -56,6 +56,37 @@ pub enum AnalyzeCommand {
         /// Number of log-spaced points.
         #[arg(long, default_value_t = 601)]
         points: usize,
+        /// One JSON document on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+    /// T(jω) measured on the twin with stepped sines injected into a joint's drive, beside the
+    /// analytic T of `analyze sensitivity --scenario` (free space: the joint's viscous friction
+    /// as the environment).
+    Response {
+        #[command(flatten)]
+        loop_args: LoopArgs,
+        /// Amplitude of the injected current (A); default 0.15 of the joint's current limit.
+        #[arg(long)]
+        amplitude: Option<f64>,
+        /// Lowest test frequency (rad/s).
+        #[arg(long, default_value_t = 50.0)]
+        omega_min: f64,
+        /// Highest test frequency (rad/s); default 0.3 of the Nyquist frequency π/ts.
+        #[arg(long)]
+        omega_max: Option<f64>,
+        /// Number of log-spaced test frequencies (one run each).
+        #[arg(long, default_value_t = 6)]
+        points: usize,
+        /// Settling time before each measurement (s; whole periods, at least two).
+        #[arg(long, default_value_t = 0.1)]
+        settle: f64,
+        /// Whole periods measured per frequency.
+        #[arg(long, default_value_t = 4)]
+        periods: usize,
+        /// Writes the measured points over the analytic curve to this PNG.
+        #[arg(long, value_name = "PATH")]
+        png: Option<std::path::PathBuf>,
         /// One JSON document on stdout.
         #[arg(long)]
         json: bool,
@@ -315,6 +346,20 @@ pub fn run(cmd: AnalyzeCommand) -> anyhow::Result<i32> {
             }
             Ok(0)
         }
+        AnalyzeCommand::Response {
+            loop_args,
+            amplitude,
+            omega_min,
+            omega_max,
+            points,
+            settle,
+            periods,
+            png,
+            json,
+        } => response(
+            &loop_args, amplitude, omega_min, omega_max, points, settle, periods, png, json,
+        )
+        .map_err(|e| anyhow::anyhow!("analyze response: {e}")),
         AnalyzeCommand::Stability {
             loop_args,
             g_max,
@@ -403,6 +448,162 @@ pub fn run(cmd: AnalyzeCommand) -> anyhow::Result<i32> {
             Ok(if m.stable { 0 } else { 2 })
         }
     }
+}
+
+/// `analyze response`: T measured on the twin against the analysis (module docs of
+/// [`patwin::analysis::twin_response`]).
+#[allow(clippy::too_many_arguments)]
+fn response(
+    args: &LoopArgs,
+    amplitude: Option<f64>,
+    omega_min: f64,
+    omega_max: Option<f64>,
+    points: usize,
+    settle: f64,
+    periods: usize,
+    png: Option<std::path::PathBuf>,
+    json: bool,
+) -> anyhow::Result<i32> {
+    use patwin::analysis::twin_response::{ResponseOptions, measure_response, test_frequencies};
+    let path = args
+        .scenario
+        .as_ref()
+        .ok_or_else(|| anyhow::anyhow!("--scenario: needed (the twin runs it)"))?;
+    let (c, mut p) = loop_params(args)?;
+    let setup = patwin::scenario::Setup::from_file_as(path, Some(0.01), args.realism)?;
+    let j = setup.controlled()[args.joint];
+    let joint = &setup.description().joints[j];
+    // Free space: the plant's environment is the joint's viscous friction (Coulomb friction
+    // is a constant torque while the joint keeps moving one way), unless a wall resists it.
+    let walled = setup
+        .scenario()
+        .wall
+        .as_ref()
+        .is_some_and(|w| w.joint == joint.name);
+    if !walled {
+        p.d = args.env_d.unwrap_or(joint.viscous_friction);
+        p.k = args.env_k.unwrap_or(0.0);
+    }
+    let ts = setup.scenario().ts_s;
+    let nyquist = std::f64::consts::PI / ts;
+    let hi = omega_max.unwrap_or(0.3 * nyquist);
+    if !(omega_min > 0.0 && hi > omega_min && points >= 1) {
+        anyhow::bail!("need 0 < --omega-min < --omega-max and --points >= 1");
+    }
+    let limit = setup.joint_params()[j].nominal.current_limit;
+    let opts = ResponseOptions {
+        joint: args.joint,
+        amplitude_a: amplitude.unwrap_or(0.15 * limit),
+        omegas: test_frequencies(omega_min, hi, points),
+        settle_s: settle,
+        periods,
+    };
+    let r = measure_response(path, args.realism, c, &p, &opts)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    if let Some(png) = &png {
+        response_png(&r, png)?;
+    }
+    if json {
+        println!("{}", serde_json::to_string(&r)?);
+        return Ok(0);
+    }
+    println!(
+        "T(jw) of {c} on {}, measured on the twin: {} A sines injected into the drive behind          the controller (u/d = -L/(1 + L)), least squares over {} whole periods after {} s of          settling (at least 2 periods)",
+        r.joint, opts.amplitude_a, periods, settle
+    );
+    print!("{}", param_table(&p));
+    println!("  gear: {}", gear_line(p.gear.as_ref()));
+    println!(
+        "  truth's inertia at the posture {} kg m^2 against Mn {}{}",
+        short(r.truth_inertia),
+        short(p.mn),
+        if (p.mn / r.truth_inertia - 1.0).abs() > 1e-3 {
+            ": the nominal model is off, the twin measures the truth"
+        } else {
+            ""
+        }
+    );
+    println!(
+        "{:>10} {:>10} {:>9} {:>10} {:>9} {:>9} {:>9}",
+        "omega", "analytic", "deg", "measured", "deg", "err dB", "err deg"
+    );
+    for q in &r.points {
+        println!(
+            "{:>10.2} {:>10.3} {:>9.2} {:>10.3} {:>9.2} {:>+9.3} {:>+9.2}",
+            q.omega,
+            q.analytic.gain_db,
+            q.analytic.phase_deg,
+            q.measured.gain_db,
+            q.measured.phase_deg,
+            q.gain_error_db,
+            q.phase_error_deg
+        );
+    }
+    println!(
+        "  (the analysis is continuous: its Tustin filters and zero-order hold depart from the          sampled loop as w ts grows; Nyquist pi/ts = {nyquist:.0} rad/s)"
+    );
+    Ok(0)
+}
+
+/// The measured points over the analytic T, gain and phase.
+fn response_png(
+    r: &patwin::analysis::twin_response::TwinResponse,
+    path: &std::path::Path,
+) -> anyhow::Result<()> {
+    use crate::plot::render::{Figure, Line, Mark, Panel, colors, render};
+    use patwin::analysis::sensitivity::complementary_sensitivity;
+    use std::sync::Arc;
+    let lo = r.points.first().map(|q| q.omega).unwrap_or(1.0) / 2.0;
+    let hi = r.points.last().map(|q| q.omega).unwrap_or(1.0) * 2.0;
+    let grid = log_grid(lo, hi, 400);
+    let an: Vec<patwin::analysis::Bode> = grid
+        .iter()
+        .map(|&w| {
+            patwin::analysis::Bode::from_complex(complementary_sensitivity(r.control, &r.params, w))
+        })
+        .collect();
+    let x = Arc::new(grid.clone());
+    let mx = Arc::new(r.points.iter().map(|q| q.omega).collect::<Vec<_>>());
+    let panel = |title: &str, y_label: &str, y: Vec<f64>, m: Vec<f64>| {
+        let mut p = Panel {
+            title: title.into(),
+            x_label: "ω (rad/s)".into(),
+            y_label: y_label.into(),
+            x_log: true,
+            x_range: Some((lo, hi)),
+            ..Default::default()
+        };
+        p.lines
+            .push(Line::new("analytic", colors::CYCLE[0], x.clone(), y).width(2));
+        p.lines.push(
+            Line::new("measured on the twin", colors::CYCLE[1], mx.clone(), m).mark(Mark::Circles),
+        );
+        p
+    };
+    let fig = Figure {
+        title: format!(
+            "T(jω) of {} on {}: analytic and measured on the twin",
+            r.control, r.joint
+        ),
+        width: 1200,
+        height: 900,
+        cols: 1,
+        panels: vec![
+            panel(
+                "gain of T(jω)",
+                "gain (dB)",
+                an.iter().map(|b| b.gain_db).collect(),
+                r.points.iter().map(|q| q.measured.gain_db).collect(),
+            ),
+            panel(
+                "phase of T(jω)",
+                "phase (deg)",
+                an.iter().map(|b| b.phase_deg).collect(),
+                r.points.iter().map(|q| q.measured.phase_deg).collect(),
+            ),
+        ],
+    };
+    render(&fig, path).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
 }
 
 /// The gear of a loop in one line: its values and modes, or "rigid".

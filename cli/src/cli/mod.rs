@@ -33,10 +33,11 @@ pub enum Command {
     Impact(impact::ImpactArgs),
     /// Validate scenarios and the robot files they name, without running.
     Check(check::CheckArgs),
-    /// Frequency responses: the PASF (analytic and measured) and the complementary sensitivity.
+    /// Frequency responses: the PASF (analytic and measured) and the complementary sensitivity
+    /// (analytic, and measured on the twin).
     Analyze {
         #[command(subcommand)]
-        cmd: analyze::AnalyzeCommand,
+        cmd: Box<analyze::AnalyzeCommand>,
     },
     /// Cost of one 10 kHz tick: physics, control, recording; real-time factor.
     Bench(bench::BenchArgs),
@@ -72,7 +73,7 @@ pub fn main() -> i32 {
         Command::Impact(a) => impact::run(a),
         Command::Check(a) => check::run(a),
         Command::Bench(a) => bench::run(a),
-        Command::Analyze { cmd } => analyze::run(cmd),
+        Command::Analyze { cmd } => analyze::run(*cmd),
         Command::Plot(a) => plot::run(a),
         Command::Figures(a) => figures::run(a),
         Command::Verify(a) => verify::run(a),

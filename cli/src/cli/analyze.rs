@@ -508,7 +508,7 @@ fn response(
         return Ok(0);
     }
     println!(
-        "T(jw) of {c} on {}, measured on the twin: {} A sines injected into the drive behind          the controller (u/d = -L/(1 + L)), least squares over {} whole periods after {} s of          settling (at least 2 periods)",
+        "T(jw) of {c} on {}, measured on the twin: {} A sines injected into the drive behind the controller (u/d = -L/(1 + L)), least squares over {} whole periods after {} s of settling (at least 2 periods)",
         r.joint, opts.amplitude_a, periods, settle
     );
     print!("{}", param_table(&p));
@@ -540,7 +540,7 @@ fn response(
         );
     }
     println!(
-        "  (the analysis is continuous: its Tustin filters and zero-order hold depart from the          sampled loop as w ts grows; Nyquist pi/ts = {nyquist:.0} rad/s)"
+        " (the analysis is continuous: its Tustin filters and zero-order hold depart from the sampled loop as w ts grows; Nyquist pi/ts = {nyquist:.0} rad/s)"
     );
     Ok(0)
 }

@@ -16,7 +16,7 @@ use patwin::analysis::twin_response::{
     ResponseOptions, measure_point, measure_response, test_frequencies,
 };
 use patwin::control::ControlType;
-use patwin::robot::{NominalModel, RobotDescription};
+use patwin::robot::RobotDescription;
 use std::path::PathBuf;
 
 /// Where the continuous analysis is held to the tight tolerance: ω ts ≤ 0.12.
@@ -30,25 +30,8 @@ const LOOSE: (f64, f64) = (1.5, 25.0);
 pub fn joint_1_loop(tag: &str) -> (PathBuf, SensitivityParams) {
     let desc =
         RobotDescription::load(common::repo_root().join("robot/motoman_yr_upj3.urdf")).unwrap();
-    let q0 = desc.posture("b").unwrap().to_vec();
-    let jn = NominalModel::new(&desc).unwrap().mass_matrix_diagonal(&q0)[0];
-    let mut json = common::json("position");
-    let obj = json.as_object_mut().unwrap();
-    obj.remove("operator");
-    obj.insert(
-        "commands".into(),
-        serde_json::json!({"position_periodic": {"joint_1_s": [
-            {"amplitude": 5.0, "omega_rad_per_s": 0.1}]}}),
-    );
-    obj.insert("events_s".into(), serde_json::json!([]));
-    obj.insert("realism".into(), serde_json::json!({"profile": "ideal"}));
-    obj.insert(
-        "control".into(),
-        serde_json::json!({
-            "type": "position", "joints": ["joint_1_s"],
-            "gains": {"jn": [jn], "g": [500], "ki": [6400], "kd": [160]},
-            "pasf": {"period": 2.0, "rho_startup": 1.0, "rho": 0.01, "t_switch": 10.0}}),
-    );
+    let (mut json, jn) = common::slow_joint_1_position_loop();
+    json["realism"] = serde_json::json!({"profile": "ideal"});
     let dir = common::temp_dir(&format!("twin-response-{tag}"));
     let path = common::write_scenario(&dir, "response.json", json);
     let p = SensitivityParams {

@@ -3,30 +3,9 @@
 
 mod common;
 
-use patwin::robot::{NominalModel, RobotDescription};
-
 #[test]
 fn analyze_response_measures_t_on_the_twin_and_plots_it() {
-    let desc =
-        RobotDescription::load(common::repo_root().join("robot/motoman_yr_upj3.urdf")).unwrap();
-    let q0 = desc.posture("b").unwrap().to_vec();
-    let jn = NominalModel::new(&desc).unwrap().mass_matrix_diagonal(&q0)[0];
-    let mut json = common::json("position");
-    let obj = json.as_object_mut().unwrap();
-    obj.remove("operator");
-    obj.insert(
-        "commands".into(),
-        serde_json::json!({"position_periodic": {"joint_1_s": [
-            {"amplitude": 5.0, "omega_rad_per_s": 0.1}]}}),
-    );
-    obj.insert("events_s".into(), serde_json::json!([]));
-    obj.insert(
-        "control".into(),
-        serde_json::json!({
-            "type": "position", "joints": ["joint_1_s"],
-            "gains": {"jn": [jn], "g": [500], "ki": [6400], "kd": [160]},
-            "pasf": {"period": 2.0, "rho_startup": 1.0, "rho": 0.01, "t_switch": 10.0}}),
-    );
+    let (json, _) = common::slow_joint_1_position_loop();
     let dir = common::temp_dir("analyze-response");
     let path = common::write_scenario(&dir, "response.json", json);
     let png = dir.join("t.png");

@@ -17,6 +17,8 @@ use patwin_cli::plot::render::{Figure, Line, PanelLayout, STRIP_PX, colors, layo
 use plotters::style::RGBColor;
 use serde_json::Value;
 
+use common::png::Png;
+
 /// The PASF's switch (s): the start-up under force control (two periods of ρ = 1 rad/s
 /// instead of five) ends here, the steady window begins two periods (4 s) later.
 const T_SWITCH: f64 = 4.0;
@@ -356,47 +358,4 @@ fn the_figures_show_what_the_verdict_grades() {
 
 fn rgb(c: RGBColor) -> [u8; 3] {
     [c.0, c.1, c.2]
-}
-
-// The figures' pixels, decoded by the `png` crate (plotters writes 8-bit RGB).
-struct Png {
-    width: u32,
-    height: u32,
-    rgb: Vec<u8>,
-}
-
-impl Png {
-    fn read(path: &Path) -> Png {
-        let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let mut reader = png::Decoder::new(std::io::BufReader::new(file))
-            .read_info()
-            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let mut rgb = vec![0u8; reader.output_buffer_size()];
-        let info = reader
-            .next_frame(&mut rgb)
-            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        assert_eq!(
-            (info.color_type, info.bit_depth),
-            (png::ColorType::Rgb, png::BitDepth::Eight),
-            "{}: 8-bit RGB",
-            path.display()
-        );
-        rgb.truncate(info.buffer_size());
-        Png {
-            width: info.width,
-            height: info.height,
-            rgb,
-        }
-    }
-
-    fn at(&self, (x, y): (i32, i32)) -> [u8; 3] {
-        assert!(
-            x >= 0 && y >= 0 && (x as u32) < self.width && (y as u32) < self.height,
-            "({x}, {y}) outside {}x{}",
-            self.width,
-            self.height
-        );
-        let i = (y as usize * self.width as usize + x as usize) * 3;
-        [self.rgb[i], self.rgb[i + 1], self.rgb[i + 2]]
-    }
 }

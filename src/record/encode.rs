@@ -192,7 +192,9 @@ impl TickEncoder {
         result
     }
 
-    /// Writes the every-tick topics and, when the tick carries poses, `/tf`.
+    /// Writes the tick's topics ([`Tick::topics`]): the every-tick topics (and `/signals` when
+    /// the controller declares signals), `/contact` also on a contact-only tick, and `/tf` when
+    /// the tick carries poses.
     pub fn write_tick<E>(
         &mut self,
         tick: &Tick,

@@ -176,3 +176,35 @@ pub fn json_ideal(name: &str) -> serde_json::Value {
     j["realism"] = serde_json::json!({ "profile": "ideal" });
     j
 }
+
+/// The loop `analyze response` is tested on (tests/twin_response.rs, cli/tests/analyze_response.rs):
+/// position control of joint 1 alone at posture (b), Jn the truth's inertia (returned, kg m²),
+/// g 500, Ki 6400, Kd 160, no operator and no events, the joint turning slowly (a 5 rad sine
+/// at 0.1 rad/s: 0.5 rad/s, so its velocity never crosses zero and Coulomb friction is a
+/// constant torque), the realism block left to the caller.
+pub fn slow_joint_1_position_loop() -> (serde_json::Value, f64) {
+    let desc =
+        patwin::robot::RobotDescription::load(repo_root().join("robot/motoman_yr_upj3.urdf"))
+            .unwrap();
+    let q0 = desc.posture("b").unwrap().to_vec();
+    let jn = patwin::robot::NominalModel::new(&desc)
+        .unwrap()
+        .mass_matrix_diagonal(&q0)[0];
+    let mut json = json("position");
+    let obj = json.as_object_mut().unwrap();
+    obj.remove("operator");
+    obj.insert(
+        "commands".into(),
+        serde_json::json!({"position_periodic": {"joint_1_s": [
+            {"amplitude": 5.0, "omega_rad_per_s": 0.1}]}}),
+    );
+    obj.insert("events_s".into(), serde_json::json!([]));
+    obj.insert(
+        "control".into(),
+        serde_json::json!({
+            "type": "position", "joints": ["joint_1_s"],
+            "gains": {"jn": [jn], "g": [500], "ki": [6400], "kd": [160]},
+            "pasf": {"period": 2.0, "rho_startup": 1.0, "rho": 0.01, "t_switch": 10.0}}),
+    );
+    (json, jn)
+}

@@ -6,6 +6,8 @@
 mod core;
 pub use core::*;
 
+pub mod png;
+
 /// Runs the `patwin` binary with `args`; (exit code, stderr).
 pub fn patwin(args: &[&str]) -> (Option<i32>, String) {
     let (code, _, stderr) = patwin_out(args);

@@ -6,6 +6,10 @@ mod common;
 #[test]
 fn analyze_response_measures_t_on_the_twin_and_plots_it() {
     let (json, _) = common::slow_joint_1_position_loop();
+    let desc = patwin::robot::RobotDescription::load(
+        common::repo_root().join("robot/motoman_yr_upj3.urdf"),
+    )
+    .unwrap();
     let dir = common::temp_dir("analyze-response");
     let path = common::write_scenario(&dir, "response.json", json);
     let png = dir.join("t.png");

@@ -714,7 +714,7 @@ fn a_run_onto_a_full_disk_is_refused_before_it_starts() {
         .find(|l| l.starts_with("error:"))
         .unwrap_or_else(|| panic!("no error in {stderr}"));
     assert!(
-        line.contains("pvaf.mcap: the recording would take about 5.2 MB (5000 ticks")
+        line.contains("pvaf.mcap: the recording would take about 5.2 MB (5000 recorded ticks")
             && line.contains("kB free"),
         "{line}"
     );

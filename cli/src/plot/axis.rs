@@ -4,7 +4,8 @@
 
 use plotters::prelude::*;
 
-use super::render::FONT;
+/// Font family name the bundled font is registered under (by `render`).
+pub const FONT: &str = "sans-serif";
 
 pub(crate) fn font(size: u32) -> TextStyle<'static> {
     (FONT, size).into_font().color(&BLACK)

@@ -16,8 +16,7 @@ use plotters::style::FontStyle;
 pub use super::axis::tick_formatter;
 use super::envelope::{m4, y_bounds};
 
-/// Font family name the bundled font is registered under.
-pub const FONT: &str = "sans-serif";
+pub use super::axis::FONT;
 static FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 

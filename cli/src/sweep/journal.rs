@@ -9,7 +9,8 @@ use std::collections::HashSet;
 use std::path::Path;
 
 use super::row::Row;
-use super::runner::JOURNAL;
+/// The journal's file name in a results directory.
+pub const JOURNAL: &str = "results.jsonl";
 
 /// The rows of a journal's text that `keep` accepts, one per case (the first record of a case
 /// wins), in the file's order, and the number of lines dropped: those that do not parse (torn

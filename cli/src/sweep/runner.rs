@@ -175,7 +175,7 @@ impl Manifest {
 
 /// File names in a results directory.
 pub const MANIFEST: &str = "sweep.json";
-pub const JOURNAL: &str = "results.jsonl";
+pub use super::journal::JOURNAL;
 pub const TABLE: &str = "results.csv";
 
 /// What a sweep did.

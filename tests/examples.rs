@@ -107,7 +107,7 @@ fn a_users_controller_records_the_same_topics_as_a_built_in_one() {
         patwin::record::read::summarize(&builtin).unwrap(),
     );
     let mut theirs: Vec<&String> = b.topics.keys().collect();
-    theirs.push(&a.topics.keys().find(|t| *t == "/signals").unwrap());
+    theirs.push(a.topics.keys().find(|t| *t == "/signals").unwrap());
     theirs.sort();
     assert_eq!(a.topics.keys().collect::<Vec<_>>(), theirs);
     for (topic, t) in a.topics.iter().filter(|(t, _)| *t != "/signals") {
